@@ -1,0 +1,43 @@
+#pragma once
+// A minimal JSON writer for the CLI's --json outputs (a documented interface: see docs/cli.md).
+// Not realtime-safe (builds a std::string). Numbers are printed with 17 significant digits so that
+// a double round-trips; non-finite numbers become null, since JSON has no NaN.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace rotorlab::json {
+
+class Writer {
+ public:
+  Writer& BeginObject();
+  Writer& EndObject();
+  Writer& BeginArray();
+  Writer& EndArray();
+  Writer& Key(std::string_view key);
+  Writer& String(std::string_view value);
+  Writer& Number(double value);
+  Writer& Integer(int64_t value);
+  Writer& Unsigned(uint64_t value);
+  Writer& Bool(bool value);
+  Writer& Null();
+  Writer& Numbers(std::span<const double> values);
+  /// A row-major matrix as an array of rows.
+  Writer& Matrix(std::span<const double> row_major, size_t rows, size_t cols);
+
+  [[nodiscard]] const std::string& str() const noexcept { return out_; }
+
+ private:
+  void Separate();
+  std::string out_;
+  std::vector<bool> first_in_scope_;
+  bool after_key_ = false;
+};
+
+/// JSON string escaping (quotes included).
+std::string Quote(std::string_view s);
+
+}  // namespace rotorlab::json

@@ -1,0 +1,29 @@
+#pragma once
+// Time helpers on CLOCK_MONOTONIC, shared by every process on the host so that a sample's age
+// can be judged across processes. Realtime-safe: clock_gettime is a vDSO call, no allocation.
+
+#include <cstdint>
+#include <ctime>
+
+namespace rotorlab {
+
+inline constexpr int64_t kNsPerSecond = 1'000'000'000;
+inline constexpr int64_t kNsPerMs = 1'000'000;
+inline constexpr int64_t kNsPerUs = 1'000;
+
+/// Nanoseconds on CLOCK_MONOTONIC. Realtime-safe.
+inline int64_t MonotonicNowNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
+}
+
+/// Convert nanoseconds to a timespec. Realtime-safe.
+inline constexpr timespec ToTimespec(int64_t ns) noexcept {
+  return timespec{static_cast<time_t>(ns / kNsPerSecond), static_cast<long>(ns % kNsPerSecond)};
+}
+
+inline constexpr double NsToSeconds(int64_t ns) noexcept { return static_cast<double>(ns) * 1e-9; }
+inline constexpr int64_t SecondsToNs(double s) noexcept { return static_cast<int64_t>(s * 1e9 + (s >= 0 ? 0.5 : -0.5)); }
+
+}  // namespace rotorlab

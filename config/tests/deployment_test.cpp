@@ -1,0 +1,161 @@
+#include "rotorlab/config/deployment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "rotorlab/config/error.hpp"
+
+using rotorlab::config::ConfigError;
+using rotorlab::config::Deployment;
+using rotorlab::config::ParseDeployment;
+
+namespace {
+const char* kMinimal = R"([rig]
+name = "bench"
+controller = "pid"
+
+[controllers.pid]
+plugin = "trms_pid"
+)";
+
+// Parse `text`; expect a ConfigError and return it.
+ConfigError ErrorOf(const std::string& text) {
+  try {
+    (void)ParseDeployment(text, "test.toml");
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected a ConfigError for:\n" << text;
+  return ConfigError("", 0, "", "");
+}
+}  // namespace
+
+TEST(Deployment, ShippedTrmsSimConfigLoads) {
+  const Deployment d = rotorlab::config::LoadDeployment(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml");
+  EXPECT_EQ(d.rig.name, "trms");
+  EXPECT_EQ(d.rig.plant, "trms");
+  ASSERT_EQ(d.rig.reference.size(), 2u);
+  EXPECT_DOUBLE_EQ(d.executive.rate_hz, 1000.0);
+  ASSERT_NE(d.FindController("pid"), nullptr);
+  EXPECT_EQ(d.FindController("pid")->plugin, "trms_pid");
+  EXPECT_EQ(d.sim.initial_state.size(), 6u);
+  EXPECT_EQ(d.hash.size(), 16u);
+}
+
+TEST(Deployment, DefaultsFillWhatIsNotWritten) {
+  const Deployment d = ParseDeployment(kMinimal, "test.toml");
+  EXPECT_DOUBLE_EQ(d.executive.rate_hz, 1000.0);
+  EXPECT_EQ(d.rig.reference, (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(d.telemetry.state_decimation, 10);
+  EXPECT_FALSE(d.rt.allow_non_rt);
+}
+
+TEST(Deployment, IntegersAreAcceptedWhereNumbersAreExpected) {
+  const Deployment d = ParseDeployment(std::string(kMinimal) + "[executive]\nrate_hz = 500\n", "test.toml");
+  EXPECT_DOUBLE_EQ(d.executive.rate_hz, 500.0);
+}
+
+TEST(Deployment, UnknownKeyNamesFileLineAndKey) {
+  const auto e = ErrorOf(std::string(kMinimal) + "[executive]\nrate_hz = 500\nrate_hzz = 1000\n");
+  EXPECT_EQ(e.file(), "test.toml");
+  EXPECT_EQ(e.line(), 9);
+  EXPECT_EQ(e.key(), "executive.rate_hzz");
+  EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos) << e.what();
+  EXPECT_EQ(std::string(e.what()).rfind("test.toml:9: key 'executive.rate_hzz'", 0), 0u) << e.what();
+}
+
+TEST(Deployment, UnknownTopLevelTableIsRefused) {
+  const auto e = ErrorOf(std::string(kMinimal) + "[telemetryy]\nstate_decimation = 5\n");
+  EXPECT_EQ(e.key(), "telemetryy");
+  EXPECT_EQ(e.line(), 7);
+}
+
+TEST(Deployment, WrongTypeSaysWhatWasExpectedAndWhatWasFound) {
+  const auto e = ErrorOf(std::string(kMinimal) + "[executive]\nrate_hz = \"fast\"\n");
+  EXPECT_EQ(e.key(), "executive.rate_hz");
+  EXPECT_EQ(e.line(), 8);
+  const std::string msg = e.what();
+  EXPECT_NE(msg.find("expected a number in [1, 20000] (Hz)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("got string \"fast\""), std::string::npos) << msg;
+}
+
+TEST(Deployment, OutOfRangeValueIsRefused) {
+  const auto e = ErrorOf(std::string(kMinimal) + "[rt]\npriority = 120\n");
+  EXPECT_EQ(e.key(), "rt.priority");
+  EXPECT_NE(std::string(e.what()).find("an integer in [0, 99]"), std::string::npos) << e.what();
+}
+
+TEST(Deployment, WrongArrayLengthIsRefused) {
+  const auto e = ErrorOf(R"([rig]
+name = "bench"
+controller = "pid"
+reference = [0.1, 0.2, 0.3]
+[controllers.pid]
+plugin = "trms_pid"
+)");
+  EXPECT_EQ(e.key(), "rig.reference");
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_NE(std::string(e.what()).find("an array of 2 numbers, got 3"), std::string::npos) << e.what();
+}
+
+TEST(Deployment, ChoiceListedWhenStringNotAllowed) {
+  const auto e = ErrorOf(std::string(kMinimal) + "[executive]\ntiming = \"sometimes\"\n");
+  EXPECT_NE(std::string(e.what()).find("one of \"timer\""), std::string::npos) << e.what();
+}
+
+TEST(Deployment, ActiveControllerMustBeConfigured) {
+  const auto e = ErrorOf(R"([rig]
+name = "bench"
+controller = "lqg"
+[controllers.pid]
+plugin = "trms_pid"
+)");
+  EXPECT_EQ(e.key(), "rig.controller");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_NE(std::string(e.what()).find("(pid)"), std::string::npos) << e.what();
+}
+
+TEST(Deployment, RigNameMustBeASafeIdentifier) {
+  const auto e = ErrorOf(R"([rig]
+name = "../etc"
+controller = "pid"
+[controllers.pid]
+plugin = "trms_pid"
+)");
+  EXPECT_EQ(e.key(), "rig.name");
+  EXPECT_EQ(e.line(), 2);
+}
+
+TEST(Deployment, MissingRequiredKey) {
+  const auto e = ErrorOf("[rig]\nname = \"bench\"\n[controllers.pid]\nplugin = \"x\"\n");
+  EXPECT_EQ(e.key(), "rig.controller");
+  EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
+}
+
+TEST(Deployment, SyntaxErrorHasItsLine) {
+  const auto e = ErrorOf("[rig]\nname = \"bench\"\ncontroller = = 3\n");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_NE(std::string(e.what()).find("TOML syntax error"), std::string::npos) << e.what();
+}
+
+TEST(Deployment, ControllerParamsKeepTheirTypes) {
+  const Deployment d = ParseDeployment(std::string(kMinimal) + "[controllers.pid.params]\nkp = 2\nname = \"x\"\non = true\nq = [1, 2.5]\n", "test.toml");
+  const auto* c = d.FindController("pid");
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(c->params.size(), 4u);
+  EXPECT_EQ(std::get<double>(c->params[0].value), 2.0);
+  EXPECT_EQ(std::get<std::string>(c->params[1].value), "x");
+  EXPECT_EQ(std::get<bool>(c->params[2].value), true);
+  EXPECT_EQ(std::get<std::vector<double>>(c->params[3].value), (std::vector<double>{1.0, 2.5}));
+}
+
+TEST(Deployment, UnreadableFileIsAClearError) {
+  try {
+    (void)rotorlab::config::LoadDeployment("/nonexistent/rig.toml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/rig.toml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}

@@ -1,0 +1,101 @@
+#pragma once
+// Feedback TRMS 33-949 twin-rotor, model T-B: thesis eqs. 2.21–2.24 with Table 2.1, as cleaned up in
+// model-spec §1.1 (corrected ω_m polynomial, D3; torques inside their inertia brackets, D5).
+//
+// States (thesis order): az [rad], el [rad, from the horizontal, + = main rotor up], az_rate [rad/s],
+// el_rate [rad/s], tail_drive [drive units] (x5, lagged tail input), main_drive [drive units] (x6).
+// Inputs: u = [main, tail] in normalized drive units, saturated to ±1 (D4).
+// Outputs: y = [az, el].
+
+#include <array>
+#include <string_view>
+
+#include "rotorlab/common/result.hpp"
+#include "rotorlab/plants/plant.hpp"
+
+namespace rotorlab::plants::trms {
+
+enum StateIndex : size_t { kAz = 0, kEl = 1, kAzRate = 2, kElRate = 3, kTailDrive = 4, kMainDrive = 5, kNumStates = 6 };
+enum InputIndex : size_t { kMain = 0, kTail = 1, kNumInputs = 2 };
+enum OutputIndex : size_t { kAzOut = 0, kElOut = 1, kNumOutputs = 2 };
+
+/// Table 2.1 constants and the options of model-spec §1.1. Defaults are the spec's.
+struct TbParams {
+  double l_m_m = 0.236;          ///< main-rotor arm [m]
+  double l_t_m = 0.25;           ///< tail-rotor arm [m]
+  double k_v = 0.0095;           ///< vertical-axis friction [N·m·s/rad]
+  double k_h = 0.0054;           ///< horizontal-axis friction [N·m·s/rad]
+  double j_mr_kgm2 = 1.6543e-5;  ///< main-rotor inertia [kg·m²]
+  double j_tr_kgm2 = 2.65e-5;    ///< tail-rotor inertia [kg·m²]
+  double t_mr_s = 1.432;         ///< main motor time constant [s]
+  double t_tr_s = 0.3842;        ///< tail motor time constant [s]
+  double d_kgm2 = 1.6065e-3;     ///< D in j_h(el) = D sin² el + E cos² el + G [kg·m²]
+  double e_kgm2 = 4.90092e-2;    ///< E [kg·m²]
+  double g_kgm2 = 6.3306e-3;     ///< G [kg·m²]
+  double s_f = 8.43318e-4;       ///< balance scale 5/(2.895·2048) [-]
+  double gravity_mps2 = 9.81;
+  double inv_j_v = 9.1;          ///< 1/J_v [1/(kg·m²)]
+  double gravity_cos_kgm = 0.0099;
+  double gravity_sin_kgm = 0.0168;
+  double centrifugal_kgm2 = 0.0252;
+  double input_limit = 1.0;      ///< |u| ≤ input_limit [drive units]
+  bool clamp_speeds = true;      ///< clamp ω to the manual's ranges before F(ω) (model-spec §1.1)
+  bool printed_main_polynomial = false;  ///< use the thesis's printed ω_m (99.99, −1283.64) instead of the source's
+  double main_speed_min_radps = -568.0, main_speed_max_radps = 668.0;
+  double tail_speed_min_radps = -1381.0, tail_speed_max_radps = 1630.0;
+};
+
+/// Rotor speed and thrust maps with their derivatives (eq. 2.24).
+struct RotorMap {
+  double speed_radps;       ///< ω(u), clamped when enabled
+  double dspeed_du;         ///< dω/du (0 while clamped)
+  double thrust;            ///< F(ω) [balance units]
+  double dthrust_dspeed;    ///< dF/dω
+};
+RotorMap MainRotor(double main_drive, const TbParams& p) noexcept;
+RotorMap TailRotor(double tail_drive, const TbParams& p) noexcept;
+
+/// Eqs. 2.21–2.23 (model-spec §1.1). Realtime-safe.
+void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<double> xdot, const TbParams& p) noexcept;
+
+enum class TrimError : uint8_t { kUnreachable };
+
+/// Hover trim at elevation el* (model-spec §1.1): u_h* = 0 and the main input u_v* with
+/// l_m S_f F_v(ω_m(u_v*)) = g (0.0099 cos el* + 0.0168 sin el*). Realtime-safe (bisection, 80 steps).
+Result<double, TrimError> MainTrimInput(double elevation_rad, const TbParams& p) noexcept;
+
+/// The zero-input rest elevation atan2(−0.0099, 0.0168) = −0.5325 rad.
+double RestElevation(const TbParams& p) noexcept;
+
+class TrmsTB final : public Plant {
+ public:
+  explicit TrmsTB(const TbParams& params = {}) noexcept : params_(params) {}
+
+  [[nodiscard]] std::string_view name() const noexcept override { return "trms"; }
+  [[nodiscard]] std::span<const std::string_view> state_names() const noexcept override { return kStateNames; }
+  [[nodiscard]] std::span<const std::string_view> input_names() const noexcept override { return kInputNames; }
+  [[nodiscard]] std::span<const std::string_view> output_names() const noexcept override { return kOutputNames; }
+  void Derivative(std::span<const double> x, std::span<const double> u, std::span<double> xdot) const noexcept override {
+    DerivativeTB(x, u, xdot, params_);
+  }
+  void Output(std::span<const double> x, std::span<double> y) const noexcept override {
+    y[kAzOut] = x[kAz];
+    y[kElOut] = x[kEl];
+  }
+  [[nodiscard]] double input_min(size_t) const noexcept override { return -params_.input_limit; }
+  [[nodiscard]] double input_max(size_t) const noexcept override { return params_.input_limit; }
+  void SafeInput(std::span<double> u) const noexcept override {
+    u[kMain] = 0.0;  // motors off: the beam settles at its rest position
+    u[kTail] = 0.0;
+  }
+  [[nodiscard]] const TbParams& params() const noexcept { return params_; }
+
+  static constexpr std::array<std::string_view, kNumStates> kStateNames{"az", "el", "az_rate", "el_rate", "tail_drive", "main_drive"};
+  static constexpr std::array<std::string_view, kNumInputs> kInputNames{"main", "tail"};
+  static constexpr std::array<std::string_view, kNumOutputs> kOutputNames{"az", "el"};
+
+ private:
+  TbParams params_;
+};
+
+}  // namespace rotorlab::plants::trms

@@ -1,0 +1,20 @@
+# The plugin ABI (C header + C++ helper) and one folder per controller plugin.
+rotorlab_library(plugin_api PUBLIC_DEPS rotorlab::common)
+target_include_directories(rotorlab_plugin_api INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/api/include>)
+
+# rotorlab_plugin(name SOURCES ... DEPS ...): a dlopen-able module librotorlab_<name>.so in
+# <build>/lib/rotorlab/plugins, exporting only the entry symbol.
+function(rotorlab_plugin name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(rotorlab_plugin_${name} MODULE ${ARG_SOURCES})
+  target_link_libraries(rotorlab_plugin_${name} PRIVATE rotorlab::plugin_api ${ARG_DEPS})
+  set_target_properties(rotorlab_plugin_${name} PROPERTIES
+    OUTPUT_NAME rotorlab_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${ROTORLAB_PLUGIN_OUTPUT_DIR}
+    CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_options(rotorlab_plugin_${name} PRIVATE -Wl,--no-undefined)
+  rotorlab_target_defaults(rotorlab_plugin_${name})
+  install(TARGETS rotorlab_plugin_${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/rotorlab/plugins)
+endfunction()
+
+add_subdirectory(trms_pid)

@@ -1,0 +1,162 @@
+#pragma once
+// C++ helper for writing a controller plugin: derive from rotorlab::plugin::Controller and
+// export it with ROTORLAB_EXPORT_CONTROLLER. The trampolines catch every exception at the ABI
+// boundary and turn it into a status and a message (design.md §3).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <new>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rotorlab/plugin_api.h"
+
+namespace rotorlab::plugin {
+
+/// Thrown by Configure() for a bad parameter; becomes RL_ERR_INVALID_PARAM.
+class ParamError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Typed access to the configured parameters. Every key must be read, so that a typo in the
+/// deployment file is refused (Finish()). Not realtime-safe.
+class ParamSet {
+ public:
+  ParamSet(const rl_param* params, size_t count) : params_(params, count), used_(count, false) {}
+
+  /// @throws ParamError if present with the wrong type or outside [min, max].
+  double Number(const char* key, double fallback, double min, double max, const char* unit = "") {
+    const rl_param* p = Find(key);
+    if (p == nullptr) return fallback;
+    if (p->kind != RL_PARAM_NUMBER || !std::isfinite(p->number) || p->number < min || p->number > max) {
+      throw ParamError(std::string("parameter '") + key + "': expected a number in [" + Fmt(min) + ", " + Fmt(max) + "]" +
+                       (*unit ? std::string(" (") + unit + ")" : std::string()));
+    }
+    return p->number;
+  }
+  bool Bool(const char* key, bool fallback) {
+    const rl_param* p = Find(key);
+    if (p == nullptr) return fallback;
+    if (p->kind != RL_PARAM_BOOL) throw ParamError(std::string("parameter '") + key + "': expected true or false");
+    return p->boolean != 0;
+  }
+  std::string String(const char* key, const std::string& fallback, const std::vector<std::string>& choices) {
+    const rl_param* p = Find(key);
+    if (p == nullptr) return fallback;
+    if (p->kind != RL_PARAM_STRING || std::find(choices.begin(), choices.end(), p->text) == choices.end()) {
+      std::string list;
+      for (const auto& c : choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
+      throw ParamError(std::string("parameter '") + key + "': expected one of " + list);
+    }
+    return p->text;
+  }
+  /// @throws ParamError naming the first parameter no Number/Bool/String call asked for.
+  void Finish() const {
+    for (size_t i = 0; i < params_.size(); ++i) {
+      if (!used_[i]) throw ParamError(std::string("unknown parameter '") + params_[i].key + "'");
+    }
+  }
+
+ private:
+  static std::string Fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+  }
+  const rl_param* Find(const char* key) {
+    for (size_t i = 0; i < params_.size(); ++i) {
+      if (std::strcmp(params_[i].key, key) == 0) {
+        used_[i] = true;
+        return &params_[i];
+      }
+    }
+    return nullptr;
+  }
+  std::span<const rl_param> params_;
+  std::vector<bool> used_;
+};
+
+/// Base class of a C++ controller plugin.
+class Controller {
+ public:
+  explicit Controller(const rl_rig_info& rig) : rig_(rig) {}
+  virtual ~Controller() = default;
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  /// Non-RT. Read parameters, synthesize gains. @throws ParamError or std::exception.
+  virtual void Configure(ParamSet& params) = 0;
+  /// RT. Bumpless start. Must not allocate.
+  virtual rl_status Activate(const rl_seed& seed) noexcept = 0;
+  /// RT. One step. Must not allocate, block or log.
+  virtual rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept = 0;
+  /// Non-RT.
+  virtual rl_status Deactivate() noexcept { return RL_OK; }
+
+  [[nodiscard]] const rl_rig_info& rig() const noexcept { return rig_; }
+
+ private:
+  rl_rig_info rig_;  // the pointers inside stay valid for the instance's life (owned by the host)
+};
+
+namespace detail {
+inline void WriteError(char* err, size_t len, const char* text) noexcept {
+  if (err != nullptr && len > 0) {
+    std::snprintf(err, len, "%s", text);
+  }
+}
+
+template <typename T>
+struct Trampolines {
+  static rl_instance* Create(const rl_rig_info* rig, char* err, size_t len) noexcept {
+    try {
+      return reinterpret_cast<rl_instance*>(new T(*rig));
+    } catch (const std::exception& e) {
+      WriteError(err, len, e.what());
+    } catch (...) {
+      WriteError(err, len, "unknown exception in create");
+    }
+    return nullptr;
+  }
+  static rl_status Configure(rl_instance* self, const rl_param* params, size_t n, char* err, size_t len) noexcept {
+    try {
+      ParamSet set(params, n);
+      reinterpret_cast<T*>(self)->Configure(set);
+      set.Finish();
+      return RL_OK;
+    } catch (const ParamError& e) {
+      WriteError(err, len, e.what());
+      return RL_ERR_INVALID_PARAM;
+    } catch (const std::exception& e) {
+      WriteError(err, len, e.what());
+    } catch (...) {
+      WriteError(err, len, "unknown exception in configure");
+    }
+    return RL_ERR_INTERNAL;
+  }
+  static rl_status Activate(rl_instance* self, const rl_seed* seed) noexcept { return reinterpret_cast<T*>(self)->Activate(*seed); }
+  static rl_status Update(rl_instance* self, const rl_update_in* in, rl_update_out* out) noexcept {
+    return reinterpret_cast<T*>(self)->Update(*in, *out);
+  }
+  static rl_status Deactivate(rl_instance* self) noexcept { return reinterpret_cast<T*>(self)->Deactivate(); }
+  static void Destroy(rl_instance* self) noexcept { delete reinterpret_cast<T*>(self); }
+};
+}  // namespace detail
+
+}  // namespace rotorlab::plugin
+
+/// Export a Controller subclass as this shared library's plugin entry point.
+#define ROTORLAB_EXPORT_CONTROLLER(Type, name_str, version_str, ny, nr, nu)                                   \
+  extern "C" __attribute__((visibility("default"))) const rl_plugin_v1* rotorlab_plugin_entry_v1(void) {     \
+    using T = ::rotorlab::plugin::detail::Trampolines<Type>;                                                 \
+    static const rl_plugin_v1 table{RL_PLUGIN_ABI_VERSION, sizeof(rl_plugin_v1), name_str, version_str, ny, \
+                                    nr, nu, &T::Create, &T::Configure, &T::Activate, &T::Update,            \
+                                    &T::Deactivate, &T::Destroy};                                           \
+    return &table;                                                                                           \
+  }

@@ -1,0 +1,71 @@
+// Plugin shell of TrmsPidLaw: parameters in, ABI calls through. Realtime-safe where the ABI says.
+#include <cmath>
+#include <optional>
+
+#include "rotorlab/plugin.hpp"
+#include "trms_pid_law.hpp"
+
+namespace {
+
+using rotorlab::control::AntiWindup;
+using rotorlab::control::PidGains;
+using rotorlab::plugin::ParamSet;
+
+AntiWindup ParseAntiWindup(const std::string& s) {
+  if (s == "none") return AntiWindup::kNone;
+  if (s == "back_calculation") return AntiWindup::kBackCalculation;
+  return AntiWindup::kConditional;
+}
+
+PidGains ReadGains(ParamSet& p, const std::string& axis, const PidGains& defaults, double u_min, double u_max, AntiWindup aw) {
+  PidGains g = defaults;
+  g.kp = p.Number(("kp_" + axis).c_str(), defaults.kp, -100.0, 100.0, "drive units/rad");
+  g.ki = p.Number(("ki_" + axis).c_str(), defaults.ki, -100.0, 100.0, "drive units/(rad s)");
+  g.kd = p.Number(("kd_" + axis).c_str(), defaults.kd, -100.0, 100.0, "drive units s/rad");
+  g.tf_s = p.Number(("tf_" + axis).c_str(), defaults.tf_s, 1e-4, 10.0, "s");
+  g.tt_s = p.Number(("tt_" + axis).c_str(), defaults.tt_s, 1e-3, 100.0, "s");
+  g.u_min = u_min;
+  g.u_max = u_max;
+  g.anti_windup = aw;
+  return g;
+}
+
+class TrmsPidPlugin final : public rotorlab::plugin::Controller {
+ public:
+  using Controller::Controller;
+
+  void Configure(ParamSet& p) override {
+    rotorlab::plugins::TrmsPidConfig cfg;
+    const AntiWindup aw = ParseAntiWindup(p.String("anti_windup", "conditional", {"none", "conditional", "back_calculation"}));
+    // Actuator limits come from the rig (main = input 0, tail = input 1).
+    cfg.elevation = ReadGains(p, "el", cfg.elevation, rig().u_min[0], rig().u_max[0], aw);
+    cfg.azimuth = ReadGains(p, "az", cfg.azimuth, rig().u_min[1], rig().u_max[1], aw);
+    cfg.lead_az_s = p.Number("lead_az", cfg.lead_az_s, 0.0, 100.0, "s");
+    cfg.lag_az_s = p.Number("lag_az", cfg.lag_az_s, 1e-3, 100.0, "s");
+    cfg.lead_el_s = p.Number("lead_el", cfg.lead_el_s, 0.0, 100.0, "s");
+    cfg.lag_el_s = p.Number("lag_el", cfg.lag_el_s, 1e-3, 100.0, "s");
+    cfg.trim_feedforward = p.Bool("trim_feedforward", true);
+    cfg.plant.printed_main_polynomial = p.Bool("printed_main_polynomial", false);
+    cfg.plant.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
+    law_.emplace(cfg);
+  }
+
+  rl_status Activate(const rl_seed& seed) noexcept override {
+    law_->Activate({seed.y[0], seed.y[1]}, {seed.r[0], seed.r[1]}, {seed.u_last[0], seed.u_last[1]});
+    return RL_OK;
+  }
+
+  rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept override {
+    const auto u = law_->Update({in.y[0], in.y[1]}, {in.r[0], in.r[1]}, in.dt_s);
+    out.u[0] = u[0];
+    out.u[1] = u[1];
+    return std::isfinite(u[0]) && std::isfinite(u[1]) ? RL_OK : RL_ERR_NUMERIC;
+  }
+
+ private:
+  std::optional<rotorlab::plugins::TrmsPidLaw> law_;  // built in Configure (non-RT)
+};
+
+}  // namespace
+
+ROTORLAB_EXPORT_CONTROLLER(TrmsPidPlugin, "trms_pid", "0.1.0", 2, 2, 2)
