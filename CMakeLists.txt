@@ -58,4 +58,4 @@ if(ROTORLAB_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-#install(FILES config/trms-sim.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/rotorlab)
+install(FILES config/trms-sim.toml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/rotorlab)

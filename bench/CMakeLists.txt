@@ -1,1 +1,1 @@
-# placeholder
+# Benchmarks come with their issues (executive latency vs cyclictest, plugin update times, ...).

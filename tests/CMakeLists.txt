@@ -1,1 +1,24 @@
-# placeholder
+# Test tiers beyond the unit tests that live next to their code: integration (real RouDi, real
+# processes, real DDS). One RouDi serves all integration tests (a ctest fixture that reuses a
+# running one, never both: design.md §8); each test uses its own rig name and DDS domain.
+add_library(rotorlab_testing INTERFACE)
+target_include_directories(rotorlab_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+add_test(NAME roudi_start COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/roudi_fixture.sh start)
+add_test(NAME roudi_stop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/roudi_fixture.sh stop)
+set_tests_properties(roudi_start PROPERTIES FIXTURES_SETUP roudi LABELS integration)
+set_tests_properties(roudi_stop PROPERTIES FIXTURES_CLEANUP roudi LABELS integration)
+
+function(rotorlab_integration_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE rotorlab_testing ${ARG_DEPS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ROTORLAB_BIN_DIR="${CMAKE_BINARY_DIR}/bin" ROTORLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  rotorlab_target_defaults(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 240)
+  add_dependencies(${name} rotorlabd rotorlab-sim rotorlab rotorlab_plugin_trms_pid)
+endfunction()
+
+rotorlab_integration_test(integration_walking_skeleton SOURCES integration/walking_skeleton_test.cpp DEPS rotorlab::ipc)

@@ -1,1 +1,5 @@
-# placeholder
+add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp)
+target_include_directories(rotorlab PRIVATE src)
+target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::common CLI11::CLI11)
+rotorlab_target_defaults(rotorlab)
+install(TARGETS rotorlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,44 @@
+#pragma once
+// RT → non-RT telemetry: the RT thread pushes one POD record per cycle into a lock-free ring
+// (drop and count when full, never block); the telemetry thread publishes decimated State and
+// periodic Status over DDS and logs with spdlog (design.md §5).
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "rotorlab/ipc/messages.hpp"
+#include "rotorlab/rt/spsc_ring.hpp"
+
+namespace rotorlab::daemon {
+
+enum class Safety : uint8_t { kOk = 0, kWaitingForSensor = 1, kSensorStale = 2, kControllerFault = 3 };
+const char* SafetyName(Safety s) noexcept;
+
+struct TelemetryRecord {
+  uint64_t cycle = 0;
+  int64_t t_ns = 0;  ///< wake-up time relative to the executive's start [ns]
+  uint8_t n_y = 0, n_r = 0, n_u = 0;
+  Safety safety = Safety::kOk;
+  double y[ipc::kMaxChannels] = {};
+  double r[ipc::kMaxChannels] = {};
+  double u[ipc::kMaxChannels] = {};
+};
+
+inline constexpr size_t kTelemetryRingCapacity = 1024;  // ≈ 1 s at 1 kHz
+using TelemetryRing = rt::SpscRing<TelemetryRecord, kTelemetryRingCapacity>;
+
+/// Counters written by the RT thread (relaxed), read by the telemetry thread.
+struct LoopStats {
+  std::atomic<uint64_t> cycle{0};
+  std::atomic<uint64_t> overruns{0};
+  std::atomic<uint64_t> missed{0};
+  std::atomic<int64_t> wake_latency_max_ns{0};
+  std::atomic<int64_t> cycle_time_max_ns{0};
+  std::atomic<uint64_t> sensor_samples{0};
+  std::atomic<uint64_t> stale_cycles{0};
+  std::atomic<uint8_t> safety{0};
+  std::atomic<bool> running{false};
+};
+
+}  // namespace rotorlab::daemon

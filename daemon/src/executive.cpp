@@ -1,0 +1,221 @@
+#include "rotorlab/daemon/executive.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "rotorlab/common/signals.hpp"
+#include "rotorlab/common/time.hpp"
+#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/trms.hpp"
+#include "rotorlab/rt/periodic_timer.hpp"
+
+namespace rotorlab::daemon {
+namespace {
+
+std::unique_ptr<plants::Plant> MakeConfiguredPlant(const config::Deployment& d) {
+  if (d.rig.plant == "trms") {
+    plants::trms::TbParams p;
+    p.clamp_speeds = d.trms.clamp_speeds;
+    p.printed_main_polynomial = d.trms.printed_main_polynomial;
+    p.input_limit = d.trms.input_limit;
+    return std::make_unique<plants::trms::TrmsTB>(p);
+  }
+  return plants::MakePlant(d.rig.plant);
+}
+
+void StoreMax(std::atomic<int64_t>& slot, int64_t value) noexcept {
+  if (value > slot.load(std::memory_order_relaxed)) slot.store(value, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
+  plant_ = MakeConfiguredPlant(config_);
+  rig_.rig_name = config_.rig.name;
+  rig_.plant = config_.rig.plant;
+  rig_.n_y = static_cast<uint32_t>(plant_->num_outputs());
+  rig_.n_r = static_cast<uint32_t>(plant_->num_outputs());
+  rig_.n_u = static_cast<uint32_t>(plant_->num_inputs());
+  rig_.period_s = 1.0 / config_.executive.rate_hz;
+  for (size_t i = 0; i < plant_->num_inputs(); ++i) {
+    rig_.u_min.push_back(plant_->input_min(i));
+    rig_.u_max.push_back(plant_->input_max(i));
+  }
+  plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
+  std::copy_n(safe_u_, rig_.n_u, last_u_);
+  std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);
+
+  std::string plugin_dir = options_.plugin_dir;
+  if (plugin_dir.empty()) plugin_dir = config_.executive.plugin_dir;
+  if (plugin_dir.empty()) plugin_dir = DefaultPluginDir();
+  const config::ControllerConfig* active = config_.FindController(config_.rig.controller);
+  library_ = std::make_unique<PluginLibrary>(plugin_dir, active->plugin);
+  controller_ = std::make_unique<ControllerInstance>(*library_, rig_, *active);
+  spdlog::info("controller '{}' loaded from {} ({} {})", active->name, library_->path(), library_->table().name, library_->table().version);
+
+  ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
+  sensor_sub_ = std::make_unique<ipc::IoxSubscriber<ipc::SensorSample>>(config_.rig.name, "SensorSample");
+  command_pub_ = std::make_unique<ipc::IoxPublisher<ipc::ActuatorCommand>>(config_.rig.name, "ActuatorCommand");
+
+  const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;
+  dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback);
+  state_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kState);
+  status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
+  spdlog::info("rig '{}': {} Hz, DDS domain {}{}", config_.rig.name, config_.executive.rate_hz, domain, config_.dds.loopback ? " (loopback)" : "");
+}
+
+Executive::~Executive() = default;
+
+int Executive::Run() {
+  start_ns_ = MonotonicNowNs();
+  std::thread rt_thread([this] { RtThreadMain(); });
+  while (rt_setup_state_.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  spdlog::info("RT thread: {}", rt_report_.Summary());
+  if (rt_setup_state_.load() < 0) {
+    spdlog::critical("real-time setup refused ({}) and rt.allow_non_rt = false in {}", rt_report_.fifo_error, config_.path);
+    rt_thread.join();
+    return 3;
+  }
+  std::thread telemetry_thread([this] { TelemetryThreadMain(); });
+
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.duration_s);
+  while (!TerminationRequested() && !(options_.duration_s > 0 && std::chrono::steady_clock::now() >= deadline)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (TerminationRequested()) spdlog::info("signal {} received: driving the rig to its safe output", TerminationSignal().load());
+  stop_.store(true);
+  rt_thread.join();
+  telemetry_thread.join();
+  controller_->Deactivate();
+  spdlog::info("stopped after {} cycles ({} overruns)", stats_.cycle.load(), stats_.overruns.load());
+  return 0;
+}
+
+void Executive::RtThreadMain() {
+  rt::RtRequest request;
+  request.priority = config_.rt.priority;
+  request.cpu = config_.rt.cpu;
+  request.lock_memory = config_.rt.lock_memory;
+  rt_report_ = rt::ApplyRtRequest(request);
+  const bool refused = request.priority > 0 && !rt_report_.fifo;
+  if (refused && !config_.rt.allow_non_rt) {
+    rt_setup_state_.store(-1);
+    return;
+  }
+  rt_setup_state_.store(1);
+  RtLoop();
+}
+
+void Executive::PublishSafe(uint32_t extra_flags) noexcept {
+  ipc::ActuatorCommand cmd;
+  cmd.seq = ++command_seq_;
+  cmd.t_cmd_ns = MonotonicNowNs();
+  cmd.n = rig_.n_u;
+  cmd.flags = ipc::kCommandSafe | extra_flags;
+  std::copy_n(safe_u_, rig_.n_u, cmd.u);
+  (void)command_pub_->Publish(cmd);
+}
+
+void Executive::RtLoop() noexcept {
+  const auto period_ns = static_cast<int64_t>(std::llround(1e9 / config_.executive.rate_hz));
+  const auto stale_after_ns = static_cast<int64_t>(config_.executive.sensor_timeout_ms * 1e6);
+  const uint32_t n_y = rig_.n_y, n_u = rig_.n_u, n_r = rig_.n_r;
+  rt::PeriodicTimer timer(period_ns);
+  ipc::SensorSample sample;
+  uint64_t last_seq = 0;
+  int64_t last_fresh_ns = 0;
+  bool have_sample = false;
+  bool active = false;
+  int64_t prev_wake_ns = 0;
+  uint64_t cycle = 0;
+  stats_.running.store(true, std::memory_order_relaxed);
+  timer.Start();
+
+  while (!stop_.load(std::memory_order_relaxed)) {
+    const rt::WakeInfo wake = timer.Wait();
+    ++cycle;
+    // 1. The newest sample; fresh only if its sequence number advanced (a still rig repeats values).
+    if (sensor_sub_->TakeNewest(sample) && sample.seq != last_seq && sample.n >= n_y) {
+      last_seq = sample.seq;
+      last_fresh_ns = wake.woke_ns;
+      have_sample = true;
+      stats_.sensor_samples.store(stats_.sensor_samples.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    }
+    const bool stale = !have_sample || wake.woke_ns - last_fresh_ns > stale_after_ns;
+    bool finite_y = true;
+    for (uint32_t i = 0; i < n_y; ++i) finite_y = finite_y && std::isfinite(sample.y[i]);
+
+    // 2. Controller, or the safe output when the sensor data cannot be trusted.
+    double u[ipc::kMaxChannels];
+    Safety safety = Safety::kOk;
+    if (stale || !finite_y) {
+      safety = have_sample ? Safety::kSensorStale : Safety::kWaitingForSensor;
+      std::copy_n(safe_u_, n_u, u);
+      active = false;  // re-activate (bumpless) once samples are fresh again
+      stats_.stale_cycles.store(stats_.stale_cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    } else {
+      if (!active) {
+        const rl_seed seed{sample.y, reference_, last_u_};
+        active = controller_->Activate(seed) == RL_OK;
+      }
+      const double nominal_s = 1e-9 * static_cast<double>(period_ns);
+      const double measured_s = prev_wake_ns > 0 ? 1e-9 * static_cast<double>(wake.woke_ns - prev_wake_ns) : nominal_s;
+      // dt clamped before the math (style.md habit 11): a late wake-up must not kick the integrators.
+      const rl_update_in in{cycle, NsToSeconds(wake.woke_ns - start_ns_), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s),
+                            sample.y, reference_};
+      rl_update_out out{u};
+      const rl_status st = active ? controller_->Update(in, out) : RL_ERR_INTERNAL;
+      bool finite_u = st == RL_OK;
+      for (uint32_t i = 0; i < n_u; ++i) finite_u = finite_u && std::isfinite(u[i]);
+      if (!finite_u) {
+        safety = Safety::kControllerFault;
+        std::copy_n(safe_u_, n_u, u);
+        active = false;
+      }
+    }
+    // 3. Safety envelope: actuator limits.
+    for (uint32_t i = 0; i < n_u; ++i) u[i] = std::clamp(u[i], rig_.u_min[i], rig_.u_max[i]);
+
+    // 4. Publish.
+    ipc::ActuatorCommand cmd;
+    cmd.seq = ++command_seq_;
+    cmd.t_cmd_ns = MonotonicNowNs();
+    cmd.for_sample_seq = last_seq;
+    cmd.n = n_u;
+    cmd.flags = safety == Safety::kOk ? ipc::kCommandNone : ipc::kCommandSafe;
+    std::copy_n(u, n_u, cmd.u);
+    (void)command_pub_->Publish(cmd);
+    std::copy_n(u, n_u, last_u_);
+
+    // 5. Telemetry record (drop and count when the ring is full).
+    TelemetryRecord rec;
+    rec.cycle = cycle;
+    rec.t_ns = wake.woke_ns - start_ns_;
+    rec.n_y = static_cast<uint8_t>(n_y);
+    rec.n_r = static_cast<uint8_t>(n_r);
+    rec.n_u = static_cast<uint8_t>(n_u);
+    rec.safety = safety;
+    std::copy_n(sample.y, n_y, rec.y);
+    std::copy_n(reference_, n_r, rec.r);
+    std::copy_n(u, n_u, rec.u);
+    (void)ring_.try_push(rec);
+
+    // 6. Timing.
+    const int64_t end_ns = MonotonicNowNs();
+    StoreMax(stats_.wake_latency_max_ns, wake.wake_latency_ns);
+    StoreMax(stats_.cycle_time_max_ns, end_ns - wake.woke_ns);
+    stats_.cycle.store(cycle, std::memory_order_relaxed);
+    stats_.overruns.store(timer.overruns(), std::memory_order_relaxed);
+    stats_.missed.store(timer.missed_boundaries(), std::memory_order_relaxed);
+    stats_.safety.store(static_cast<uint8_t>(safety), std::memory_order_relaxed);
+    prev_wake_ns = wake.woke_ns;
+  }
+  // Stopping: the rig's safe output, marked final, so the driver knows no command follows.
+  PublishSafe(ipc::kCommandFinal);
+  stats_.running.store(false, std::memory_order_relaxed);
+}
+
+}  // namespace rotorlab::daemon

@@ -1,0 +1,39 @@
+// rotorlabd: the real-time control executive. A thin shell: parse the command line, load the
+// deployment, run the Executive. See docs/daemon.md.
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "rotorlab/common/signals.hpp"
+#include "rotorlab/config/deployment.hpp"
+#include "rotorlab/config/error.hpp"
+#include "rotorlab/daemon/executive.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorlabd - real-time control executive for rotorcraft lab rigs"};
+  std::string config_path;
+  rotorlab::daemon::ExecutiveOptions options;
+  std::string log_level = "info";
+  app.add_option("-c,--config", config_path, "deployment TOML file")->required();
+  app.add_option("--plugin-dir", options.plugin_dir, "directory of controller plugins (overrides executive.plugin_dir)");
+  app.add_option("--domain", options.dds_domain, "DDS domain id (overrides dds.domain)")->check(CLI::Range(0, 230));
+  app.add_option("--duration", options.duration_s, "stop by itself after this many seconds (0: run until signalled)")->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  // Logs go to stderr (journald takes both); stdout carries only machine-readable output.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("rotorlabd"));
+  spdlog::set_pattern("[%H:%M:%S.%e] [rotorlabd] [%^%l%$] %v");
+  rotorlab::InstallTerminationHandler();
+  try {
+    rotorlab::daemon::Executive executive(rotorlab::config::LoadDeployment(config_path), options);
+    return executive.Run();
+  } catch (const rotorlab::config::ConfigError& e) {
+    spdlog::critical("configuration refused: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+}

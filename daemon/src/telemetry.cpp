@@ -1,0 +1,82 @@
+// The telemetry thread: drains the RT ring, publishes decimated State and periodic Status.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <thread>
+
+#include "rotorlab/common/time.hpp"
+#include "rotorlab/daemon/executive.hpp"
+
+namespace rotorlab::daemon {
+
+const char* SafetyName(Safety s) noexcept {
+  switch (s) {
+    case Safety::kOk: return "ok";
+    case Safety::kWaitingForSensor: return "waiting_for_sensor";
+    case Safety::kSensorStale: return "sensor_stale";
+    case Safety::kControllerFault: return "controller_fault";
+  }
+  return "unknown";
+}
+
+void Executive::TelemetryThreadMain() {
+  const int decimation = config_.telemetry.state_decimation;
+  const auto status_period = std::chrono::duration<double, std::milli>(config_.telemetry.status_period_ms);
+  auto next_status = std::chrono::steady_clock::now();
+  Safety last_safety = Safety::kWaitingForSensor;
+  const std::string controller_name = controller_->name();
+
+  auto publish_status = [&](const char* mode) {
+    rotorlab_msg_Status st{};
+    ipc::CopyString(st.rig, config_.rig.name);
+    ipc::CopyString(st.mode, mode);
+    ipc::CopyString(st.controller, controller_name);
+    ipc::CopyString(st.safety, SafetyName(static_cast<Safety>(stats_.safety.load())));
+    st.cycle = stats_.cycle.load();
+    st.uptime_s = NsToSeconds(MonotonicNowNs() - start_ns_);
+    st.rate_hz = config_.executive.rate_hz;
+    ipc::CopyString(st.rt, rt_report_.Summary());
+    st.overruns = stats_.overruns.load();
+    st.missed = stats_.missed.load();
+    st.wake_latency_max_us = static_cast<double>(stats_.wake_latency_max_ns.load()) * 1e-3;
+    st.cycle_time_max_us = static_cast<double>(stats_.cycle_time_max_ns.load()) * 1e-3;
+    st.sensor_samples = stats_.sensor_samples.load();
+    st.stale_cycles = stats_.stale_cycles.load();
+    st.telemetry_dropped = ring_.dropped();
+    ipc::CopyString(st.config_hash, config_.hash);
+    (void)status_writer_->Write(&st);
+  };
+
+  TelemetryRecord rec;
+  while (true) {
+    const bool rt_done = stop_.load() && !stats_.running.load();
+    while (ring_.try_pop(rec)) {
+      if (rec.safety != last_safety) {
+        // Transitions are logged here, never on the RT thread.
+        if (rec.safety == Safety::kOk) spdlog::info("cycle {}: sensor data fresh, controller active", rec.cycle);
+        else spdlog::warn("cycle {}: {} -> safe output", rec.cycle, SafetyName(rec.safety));
+        last_safety = rec.safety;
+      }
+      if (rec.cycle % static_cast<uint64_t>(decimation) != 0) continue;
+      rotorlab_msg_State s{};
+      ipc::CopyString(s.rig, config_.rig.name);
+      s.cycle = rec.cycle;
+      s.t = NsToSeconds(rec.t_ns);
+      ipc::BindSequence(s.y, rec.y, rec.n_y);
+      ipc::BindSequence(s.r, rec.r, rec.n_r);
+      ipc::BindSequence(s.u, rec.u, rec.n_u);
+      ipc::CopyString(s.controller, controller_name);
+      (void)state_writer_->Write(&s);
+    }
+    if (std::chrono::steady_clock::now() >= next_status) {
+      publish_status("running");
+      next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
+    }
+    if (rt_done) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  publish_status("stopped");
+  if (ring_.dropped() > 0) spdlog::warn("telemetry ring dropped {} records", ring_.dropped());
+}
+
+}  // namespace rotorlab::daemon

@@ -1,0 +1,11 @@
+add_library(rotorlab_sim_core STATIC simulator.cpp)
+target_include_directories(rotorlab_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rotorlab_sim_core PUBLIC rotorlab::plants rotorlab::config rotorlab::control)
+rotorlab_target_defaults(rotorlab_sim_core)
+
+add_executable(rotorlab-sim main.cpp)
+target_link_libraries(rotorlab-sim PRIVATE rotorlab_sim_core rotorlab::ipc rotorlab::rt rotorlab::common CLI11::CLI11 spdlog::spdlog)
+rotorlab_target_defaults(rotorlab-sim)
+install(TARGETS rotorlab-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+rotorlab_unit_test(sim_unit_tests SOURCES tests/simulator_test.cpp DEPS rotorlab_sim_core)

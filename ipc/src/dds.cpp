@@ -1,0 +1,111 @@
+#include "rotorlab/ipc/dds.hpp"
+
+namespace rotorlab::ipc {
+namespace {
+
+[[noreturn]] void Fail(const std::string& what, dds_return_t rc) {
+  throw std::runtime_error("DDS: " + what + ": " + dds_strretcode(rc));
+}
+
+dds_qos_t* MakeQos(TopicQos qos, int history_depth) {
+  dds_qos_t* q = dds_create_qos();
+  switch (qos) {
+    case TopicQos::kState:
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, history_depth);
+      break;
+    case TopicQos::kStatus:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      break;
+  }
+  return q;
+}
+
+}  // namespace
+
+std::string LoopbackConfigXml() {
+  return "<CycloneDDS><Domain Id=\"any\">"
+         "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
+         "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
+DdsParticipant::DdsParticipant(int domain_id, bool loopback) : domain_id_(domain_id) {
+  if (loopback) {
+    const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), LoopbackConfigXml().c_str());
+    // PRECONDITION_NOT_MET: this process already created the domain; reuse it.
+    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) Fail("create loopback domain " + std::to_string(domain_id), domain);
+  }
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+  if (participant_ < 0) Fail("create participant on domain " + std::to_string(domain_id), participant_);
+}
+
+DdsParticipant::~DdsParticipant() {
+  if (participant_ > 0) dds_delete(participant_);
+}
+
+DdsEntity::~DdsEntity() {
+  if (e_ > 0) dds_delete(e_);
+}
+
+DdsEntity& DdsEntity::operator=(DdsEntity&& o) noexcept {
+  if (this != &o) {
+    if (e_ > 0) dds_delete(e_);
+    e_ = o.e_;
+    o.e_ = 0;
+  }
+  return *this;
+}
+
+DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos) {
+  dds_qos_t* q = MakeQos(qos, 1);
+  const dds_entity_t t = dds_create_topic(p.handle(), type, topic, q, nullptr);
+  if (t < 0) {
+    dds_delete_qos(q);
+    Fail(std::string("create topic ") + topic, t);
+  }
+  topic_ = DdsEntity(t);
+  const dds_entity_t w = dds_create_writer(p.handle(), t, q, nullptr);
+  dds_delete_qos(q);
+  if (w < 0) Fail(std::string("create writer for ") + topic, w);
+  writer_ = DdsEntity(w);
+}
+
+uint32_t DdsWriter::matched_readers() const noexcept {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(writer_.get(), &st) < 0) return 0;
+  return st.current_count;
+}
+
+DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth) {
+  dds_qos_t* q = MakeQos(qos, history_depth);
+  const dds_entity_t t = dds_create_topic(p.handle(), type, topic, nullptr, nullptr);
+  if (t < 0) {
+    dds_delete_qos(q);
+    Fail(std::string("create topic ") + topic, t);
+  }
+  topic_ = DdsEntity(t);
+  const dds_entity_t r = dds_create_reader(p.handle(), t, q, nullptr);
+  dds_delete_qos(q);
+  if (r < 0) Fail(std::string("create reader for ") + topic, r);
+  reader_ = DdsEntity(r);
+  const dds_entity_t ws = dds_create_waitset(p.handle());
+  if (ws < 0) Fail("create waitset", ws);
+  waitset_ = DdsEntity(ws);
+  condition_ = dds_create_readcondition(r, DDS_ANY_STATE);
+  if (condition_ < 0) Fail("create read condition", condition_);
+  const dds_return_t rc = dds_waitset_attach(ws, condition_, r);
+  if (rc < 0) Fail("attach read condition", rc);
+}
+
+bool DdsReader::WaitForData(double timeout_s) noexcept {
+  dds_attach_t triggered[1];
+  const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered, 1, static_cast<dds_duration_t>(timeout_s * 1e9));
+  return n > 0;
+}
+
+}  // namespace rotorlab::ipc

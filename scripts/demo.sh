@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The main job: iox-roudi, the simulated TRMS and rotorlabd holding a setpoint, watched live by
+# `rotorlab monitor`. Ctrl-C stops everything cleanly; DEMO_SECONDS=N stops by itself after N s.
+# Usage: scripts/demo.sh BUILD_DIR [CONFIG]
+set -uo pipefail
+build=${1:-build}
+config=${2:-config/trms-sim.toml}
+bin="$build/bin"
+logs=$(mktemp -d /tmp/rotorlab-demo-XXXXXX)
+pids=()
+started_roudi=""
+
+stop_all() {
+  trap - INT TERM EXIT
+  echo
+  echo "demo: stopping (daemon first, so the rig gets its safe output)"
+  for pid in "${pids[@]}"; do
+    kill -TERM "$pid" 2>/dev/null
+    for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.02; done
+  done
+  if [ -n "$started_roudi" ]; then
+    kill -TERM "$started_roudi" 2>/dev/null
+    for _ in $(seq 150); do kill -0 "$started_roudi" 2>/dev/null || break; sleep 0.02; done
+  fi
+  if [ -s "$logs/sim.out" ]; then echo "demo: simulator's last word: $(tail -1 "$logs/sim.out")"; fi
+  echo "demo: logs in $logs"
+}
+trap stop_all INT TERM EXIT
+
+if pgrep -x iox-roudi >/dev/null; then
+  echo "demo: reusing the running iox-roudi"
+else
+  iox-roudi -l warning > "$logs/roudi.log" 2>&1 &
+  started_roudi=$!
+  for _ in $(seq 200); do [ -e /dev/shm/iceoryx_mgmt ] && break; sleep 0.05; done
+fi
+
+"$bin/rotorlab-sim" --config "$config" > "$logs/sim.out" 2> "$logs/sim.err" &
+sim=$!
+"$bin/rotorlabd" --config "$config" > "$logs/daemon.out" 2> "$logs/daemon.err" &
+daemon=$!
+pids=("$daemon" "$sim")   # stop order
+sleep 0.5
+if ! kill -0 "$daemon" 2>/dev/null; then echo "demo: rotorlabd failed to start:"; cat "$logs/daemon.err"; exit 1; fi
+
+monitor_args=(monitor --config "$config")
+if [ -n "${DEMO_SECONDS:-}" ]; then monitor_args+=(--seconds "$DEMO_SECONDS"); fi
+"$bin/rotorlab" "${monitor_args[@]}"
+"$bin/rotorlab" status --config "$config" || true
