@@ -89,7 +89,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.executive.rate_hz = exec.Number("rate_hz", 1000.0, 1.0, 20000.0, "Hz");
   d.executive.timing = exec.String("timing", "timer", {"timer"});
   d.executive.plugin_dir = exec.String("plugin_dir", "");
-  d.executive.sensor_timeout_ms = exec.Number("sensor_timeout_ms", 20.0, 0.1, 10000.0, "ms");
+  d.executive.sensor_timeout_ms = exec.Number("sensor_timeout_ms", 50.0, 0.1, 10000.0, "ms");
   exec.Finish();
 
   Section rt = top.Table("rt");

@@ -31,6 +31,9 @@ std::string LoopbackConfigXml() {
          "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
          "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
          "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+         // A stopping daemon's reliable writers wait for acks from readers that may already be
+         // gone; Cyclone's default 1 s linger would eat half of the 2 s stop budget.
+         "<Internal><WriterLingerDuration>250 ms</WriterLingerDuration></Internal>"
          "</Domain></CycloneDDS>";
 }
 

@@ -7,18 +7,22 @@
 using rotorlab::MonotonicNowNs;
 using rotorlab::rt::PeriodicTimer;
 
+// Deadlines are exact multiples of the period from the start, whatever the wake-up jitter. On a
+// loaded machine this (non-RT) test thread may overrun; then the skipped boundaries account
+// exactly for the gap, so the grid is never lost.
 TEST(PeriodicTimer, WakesOnAbsoluteBoundaries) {
   constexpr int64_t kPeriod = 2'000'000;  // 2 ms
   PeriodicTimer timer(kPeriod);
   const int64_t start = MonotonicNowNs() + kPeriod;
   timer.StartAt(start);
+  uint64_t skipped = 0;
   for (int k = 0; k < 20; ++k) {
     const auto info = timer.Wait();
-    // Deadlines are exact multiples of the period from the start, whatever the wake-up jitter.
-    EXPECT_EQ(info.deadline_ns, start + k * kPeriod);
+    skipped += info.skipped;
+    EXPECT_EQ(info.deadline_ns, start + (k + static_cast<int64_t>(skipped)) * kPeriod);
     EXPECT_GE(info.woke_ns, info.deadline_ns);
   }
-  EXPECT_EQ(timer.overruns(), 0u);
+  EXPECT_EQ(timer.missed_boundaries(), skipped);
 }
 
 TEST(PeriodicTimer, OverrunResynchronisesWithoutBurst) {

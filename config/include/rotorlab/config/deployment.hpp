@@ -35,7 +35,7 @@ struct ExecutiveConfig {
   double rate_hz = 1000.0;
   std::string timing = "timer";
   std::string plugin_dir;          ///< empty: <dir of rotorlabd>/../lib/rotorlab/plugins
-  double sensor_timeout_ms = 20.0; ///< no fresh sample for this long → safe output
+  double sensor_timeout_ms = 50.0; ///< no fresh sample for this long → safe output
 };
 
 struct RtConfig {
