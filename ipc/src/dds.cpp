@@ -24,6 +24,13 @@ dds_qos_t* MakeQos(TopicQos qos, int history_depth) {
   return q;
 }
 
+// Topic QoS stays default; what matters is set on each writer and reader.
+DdsEntity CreateTopic(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic) {
+  const dds_entity_t t = dds_create_topic(p.handle(), type, topic, nullptr, nullptr);
+  if (t < 0) Fail(std::string("create topic ") + topic, t);
+  return DdsEntity(t);
+}
+
 }  // namespace
 
 std::string LoopbackConfigXml() {
@@ -64,15 +71,10 @@ DdsEntity& DdsEntity::operator=(DdsEntity&& o) noexcept {
   return *this;
 }
 
-DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos) {
+DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos)
+    : topic_(CreateTopic(p, type, topic)) {
   dds_qos_t* q = MakeQos(qos, 1);
-  const dds_entity_t t = dds_create_topic(p.handle(), type, topic, q, nullptr);
-  if (t < 0) {
-    dds_delete_qos(q);
-    Fail(std::string("create topic ") + topic, t);
-  }
-  topic_ = DdsEntity(t);
-  const dds_entity_t w = dds_create_writer(p.handle(), t, q, nullptr);
+  const dds_entity_t w = dds_create_writer(p.handle(), topic_.get(), q, nullptr);
   dds_delete_qos(q);
   if (w < 0) Fail(std::string("create writer for ") + topic, w);
   writer_ = DdsEntity(w);
@@ -84,15 +86,10 @@ uint32_t DdsWriter::matched_readers() const noexcept {
   return st.current_count;
 }
 
-DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth) {
+DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth)
+    : topic_(CreateTopic(p, type, topic)) {
   dds_qos_t* q = MakeQos(qos, history_depth);
-  const dds_entity_t t = dds_create_topic(p.handle(), type, topic, nullptr, nullptr);
-  if (t < 0) {
-    dds_delete_qos(q);
-    Fail(std::string("create topic ") + topic, t);
-  }
-  topic_ = DdsEntity(t);
-  const dds_entity_t r = dds_create_reader(p.handle(), t, q, nullptr);
+  const dds_entity_t r = dds_create_reader(p.handle(), topic_.get(), q, nullptr);
   dds_delete_qos(q);
   if (r < 0) Fail(std::string("create reader for ") + topic, r);
   reader_ = DdsEntity(r);
