@@ -30,14 +30,16 @@ trap stop_all INT TERM EXIT
 if pgrep -x iox-roudi >/dev/null; then
   echo "demo: reusing the running iox-roudi"
 else
-  iox-roudi -l warning > "$logs/roudi.log" 2>&1 &
+  # setsid: a Ctrl-C in the terminal reaches only this script and the monitor; stop_all then
+  # stops the daemon first (safe output), the simulator, and RouDi last.
+  setsid iox-roudi -l warning > "$logs/roudi.log" 2>&1 &
   started_roudi=$!
   for _ in $(seq 200); do [ -e /dev/shm/iceoryx_mgmt ] && break; sleep 0.05; done
 fi
 
-"$bin/rotorlab-sim" --config "$config" > "$logs/sim.out" 2> "$logs/sim.err" &
+setsid "$bin/rotorlab-sim" --config "$config" > "$logs/sim.out" 2> "$logs/sim.err" &
 sim=$!
-"$bin/rotorlabd" --config "$config" > "$logs/daemon.out" 2> "$logs/daemon.err" &
+setsid "$bin/rotorlabd" --config "$config" > "$logs/daemon.out" 2> "$logs/daemon.err" &
 daemon=$!
 pids=("$daemon" "$sim")   # stop order
 sleep 0.5
