@@ -9,22 +9,10 @@
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/plants/plant_factory.hpp"
-#include "rotorlab/plants/trms.hpp"
 #include "rotorlab/rt/periodic_timer.hpp"
 
 namespace rotorlab::daemon {
 namespace {
-
-std::unique_ptr<plants::Plant> MakeConfiguredPlant(const config::Deployment& d) {
-  if (d.rig.plant == "trms") {
-    plants::trms::TbParams p;
-    p.clamp_speeds = d.trms.clamp_speeds;
-    p.printed_main_polynomial = d.trms.printed_main_polynomial;
-    p.input_limit = d.trms.input_limit;
-    return std::make_unique<plants::trms::TrmsTB>(p);
-  }
-  return plants::MakePlant(d.rig.plant);
-}
 
 void StoreMax(std::atomic<int64_t>& slot, int64_t value) noexcept {
   if (value > slot.load(std::memory_order_relaxed)) slot.store(value, std::memory_order_relaxed);
@@ -33,7 +21,7 @@ void StoreMax(std::atomic<int64_t>& slot, int64_t value) noexcept {
 }  // namespace
 
 Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
-  plant_ = MakeConfiguredPlant(config_);
+  plant_ = plants::MakePlant(config_.rig.plant, {.trms = {config_.trms.clamp_speeds, config_.trms.printed_main_polynomial, config_.trms.input_limit}});
   rig_.rig_name = config_.rig.name;
   rig_.plant = config_.rig.plant;
   rig_.n_y = static_cast<uint32_t>(plant_->num_outputs());

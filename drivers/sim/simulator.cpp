@@ -5,24 +5,14 @@
 
 #include "rotorlab/control/integrators.hpp"
 #include "rotorlab/plants/plant_factory.hpp"
-#include "rotorlab/plants/trms.hpp"
 
 namespace rotorlab::sim {
 
 Simulator::Simulator(const config::Deployment& d)
     : step_s_(d.sim.step_s), timeout_ns_(static_cast<int64_t>(d.sim.command_timeout_ms * 1e6)) {
-  if (d.rig.plant == "trms") {
-    plants::trms::TbParams p;
-    p.clamp_speeds = d.trms.clamp_speeds;
-    p.printed_main_polynomial = d.trms.printed_main_polynomial;
-    p.input_limit = d.trms.input_limit;
-    plant_ = std::make_unique<plants::trms::TrmsTB>(p);
-    x_.size = plants::trms::kNumStates;
-    x_[plants::trms::kEl] = plants::trms::RestElevation(p);  // default start: at rest, motors off
-  } else {
-    plant_ = plants::MakePlant(d.rig.plant);
-    x_.size = plant_->num_states();
-  }
+  plant_ = plants::MakePlant(d.rig.plant, {.trms = {d.trms.clamp_speeds, d.trms.printed_main_polynomial, d.trms.input_limit}});
+  x_.size = plant_->num_states();
+  plant_->RestState(x_.span());  // default start: at rest, safe output applied
   if (!d.sim.initial_state.empty()) std::copy(d.sim.initial_state.begin(), d.sim.initial_state.end(), x_.data.begin());
   u_.size = plant_->num_inputs();
   ApplySafeOutput();

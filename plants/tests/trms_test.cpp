@@ -146,3 +146,23 @@ TEST(TrmsTB, OpenLoopBehaviour) {
   EXPECT_GT(az_10s, 1.0);
   EXPECT_GT(y[kAz], 3.0 * az_10s);  // still growing: no restoring torque on the azimuth
 }
+
+#include "rotorlab/plants/plant_factory.hpp"
+
+TEST(PlantFactory, BuildsTheTrmsWithItsOptionsAndRestState) {
+  rotorlab::plants::PlantOptions options;
+  options.trms.input_limit = 0.5;
+  const auto plant = rotorlab::plants::MakePlant("trms", options);
+  EXPECT_EQ(plant->num_states(), 6u);
+  EXPECT_EQ(plant->input_max(0), 0.5);
+  std::array<double, kNumStates> x{};
+  x.fill(9.0);
+  plant->RestState(x);
+  std::array<double, kNumStates> xdot{};
+  std::array<double, kNumInputs> safe{};
+  plant->SafeInput(safe);
+  plant->Derivative(x, safe, xdot);
+  for (double v : xdot) EXPECT_NEAR(v, 0.0, 1e-15);  // at rest with the safe output, nothing moves
+  EXPECT_EQ(x[kAz], 0.0);
+  EXPECT_THROW((void)rotorlab::plants::MakePlant("blimp"), std::invalid_argument);
+}

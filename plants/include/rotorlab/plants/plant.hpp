@@ -31,6 +31,8 @@ class Plant {
   [[nodiscard]] virtual double input_max(size_t i) const noexcept = 0;
   /// The rig's safe output: what a driver applies when commands stop (motors off for the TRMS).
   virtual void SafeInput(std::span<double> u) const noexcept = 0;
+  /// Where the rig rests with the safe output applied: the simulator's default initial state.
+  virtual void RestState(std::span<double> x) const noexcept = 0;
 };
 
 }  // namespace rotorlab::plants

@@ -88,6 +88,10 @@ class TrmsTB final : public Plant {
     u[kMain] = 0.0;  // motors off: the beam settles at its rest position
     u[kTail] = 0.0;
   }
+  void RestState(std::span<double> x) const noexcept override {
+    for (double& v : x) v = 0.0;
+    x[kEl] = RestElevation(params_);  // the beam hangs at −0.5325 rad with the motors off
+  }
   [[nodiscard]] const TbParams& params() const noexcept { return params_; }
 
   static constexpr std::array<std::string_view, kNumStates> kStateNames{"az", "el", "az_rate", "el_rate", "tail_drive", "main_drive"};
