@@ -61,7 +61,7 @@ int Executive::Run() {
   start_ns_ = MonotonicNowNs();
   std::thread rt_thread([this] { RtThreadMain(); });
   while (rt_setup_state_.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  spdlog::info("RT thread: {}", rt_report_.Summary());
+  spdlog::info("RT thread: {}", rt_summary_);
   if (rt_setup_state_.load() < 0) {
     spdlog::critical("real-time setup refused ({}) and rt.allow_non_rt = false in {}", rt_report_.fifo_error, config_.path);
     rt_thread.join();
@@ -88,22 +88,25 @@ void Executive::RtThreadMain() {
   request.cpu = config_.rt.cpu;
   request.lock_memory = config_.rt.lock_memory;
   rt_report_ = rt::ApplyRtRequest(request);
+  rt_summary_ = rt_report_.Summary();
   const bool refused = request.priority > 0 && !rt_report_.fifo;
   if (refused && !config_.rt.allow_non_rt) {
     rt_setup_state_.store(-1);
     return;
   }
+  stats_.running.store(true);  // before the telemetry thread can start and see it
   rt_setup_state_.store(1);
   RtLoop();
 }
 
-void Executive::PublishSafe(uint32_t extra_flags) noexcept {
+void Executive::PublishCommand(const double* u, uint64_t for_sample_seq, uint32_t flags) noexcept {
   ipc::ActuatorCommand cmd;
   cmd.seq = ++command_seq_;
   cmd.t_cmd_ns = MonotonicNowNs();
+  cmd.for_sample_seq = for_sample_seq;
   cmd.n = rig_.n_u;
-  cmd.flags = ipc::kCommandSafe | extra_flags;
-  std::copy_n(safe_u_, rig_.n_u, cmd.u);
+  cmd.flags = flags;
+  std::copy_n(u, rig_.n_u, cmd.u);
   (void)command_pub_->Publish(cmd);
 }
 
@@ -119,7 +122,6 @@ void Executive::RtLoop() noexcept {
   bool active = false;
   int64_t prev_wake_ns = 0;
   uint64_t cycle = 0;
-  stats_.running.store(true, std::memory_order_relaxed);
   timer.Start();
 
   while (!stop_.load(std::memory_order_relaxed)) {
@@ -140,7 +142,7 @@ void Executive::RtLoop() noexcept {
     double u[ipc::kMaxChannels];
     Safety safety = Safety::kOk;
     if (stale || !finite_y) {
-      safety = have_sample ? Safety::kSensorStale : Safety::kWaitingForSensor;
+      safety = !have_sample ? Safety::kWaitingForSensor : stale ? Safety::kSensorStale : Safety::kSensorInvalid;
       std::copy_n(safe_u_, n_u, u);
       active = false;  // re-activate (bumpless) once samples are fresh again
       stats_.stale_cycles.store(stats_.stale_cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
@@ -168,14 +170,7 @@ void Executive::RtLoop() noexcept {
     for (uint32_t i = 0; i < n_u; ++i) u[i] = std::clamp(u[i], rig_.u_min[i], rig_.u_max[i]);
 
     // 4. Publish.
-    ipc::ActuatorCommand cmd;
-    cmd.seq = ++command_seq_;
-    cmd.t_cmd_ns = MonotonicNowNs();
-    cmd.for_sample_seq = last_seq;
-    cmd.n = n_u;
-    cmd.flags = safety == Safety::kOk ? ipc::kCommandNone : ipc::kCommandSafe;
-    std::copy_n(u, n_u, cmd.u);
-    (void)command_pub_->Publish(cmd);
+    PublishCommand(u, last_seq, safety == Safety::kOk ? ipc::kCommandNone : ipc::kCommandSafe);
     std::copy_n(u, n_u, last_u_);
 
     // 5. Telemetry record (drop and count when the ring is full).
@@ -202,7 +197,7 @@ void Executive::RtLoop() noexcept {
     prev_wake_ns = wake.woke_ns;
   }
   // Stopping: the rig's safe output, marked final, so the driver knows no command follows.
-  PublishSafe(ipc::kCommandFinal);
+  PublishCommand(safe_u_, last_seq, ipc::kCommandSafe | ipc::kCommandFinal);
   stats_.running.store(false, std::memory_order_relaxed);
 }
 

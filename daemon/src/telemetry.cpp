@@ -14,6 +14,7 @@ const char* SafetyName(Safety s) noexcept {
     case Safety::kOk: return "ok";
     case Safety::kWaitingForSensor: return "waiting_for_sensor";
     case Safety::kSensorStale: return "sensor_stale";
+    case Safety::kSensorInvalid: return "sensor_invalid";
     case Safety::kControllerFault: return "controller_fault";
   }
   return "unknown";
@@ -35,7 +36,7 @@ void Executive::TelemetryThreadMain() {
     st.cycle = stats_.cycle.load();
     st.uptime_s = NsToSeconds(MonotonicNowNs() - start_ns_);
     st.rate_hz = config_.executive.rate_hz;
-    ipc::CopyString(st.rt, rt_report_.Summary());
+    ipc::CopyString(st.rt, rt_summary_);
     st.overruns = stats_.overruns.load();
     st.missed = stats_.missed.load();
     st.wake_latency_max_us = static_cast<double>(stats_.wake_latency_max_ns.load()) * 1e-3;

@@ -42,7 +42,8 @@ class Executive {
   void RtThreadMain();
   void RtLoop() noexcept;
   void TelemetryThreadMain();
-  void PublishSafe(uint32_t extra_flags) noexcept;
+  /// RT. One ActuatorCommand with the next sequence number.
+  void PublishCommand(const double* u, uint64_t for_sample_seq, uint32_t flags) noexcept;
 
   config::Deployment config_;
   ExecutiveOptions options_;
@@ -61,6 +62,7 @@ class Executive {
   std::atomic<bool> stop_{false};
   std::atomic<int> rt_setup_state_{0};  // 0 pending, 1 ok, −1 refused and not allowed
   rt::RtReport rt_report_;
+  std::string rt_summary_;  // rt_report_.Summary(), fixed once the RT thread is set up
   int64_t start_ns_ = 0;
 
   // RT-thread state, sized at configuration.

@@ -12,7 +12,7 @@
 
 namespace rotorlab::daemon {
 
-enum class Safety : uint8_t { kOk = 0, kWaitingForSensor = 1, kSensorStale = 2, kControllerFault = 3 };
+enum class Safety : uint8_t { kOk = 0, kWaitingForSensor = 1, kSensorStale = 2, kSensorInvalid = 3, kControllerFault = 4 };
 const char* SafetyName(Safety s) noexcept;
 
 struct TelemetryRecord {
