@@ -21,4 +21,4 @@ function(rotorlab_integration_test name)
   add_dependencies(${name} rotorlabd rotorlab-sim rotorlab rotorlab_plugin_trms_pid)
 endfunction()
 
-rotorlab_integration_test(integration_walking_skeleton SOURCES integration/walking_skeleton_test.cpp DEPS rotorlab::ipc)
+rotorlab_integration_test(integration_walking_skeleton SOURCES integration/walking_skeleton_test.cpp DEPS rotorlab::ipc rotorlab::config)

@@ -11,13 +11,13 @@
 #include <cstdio>
 
 #include "child_process.hpp"
+#include "rotorlab/config/deployment.hpp"
 #include "rotorlab/ipc/dds.hpp"
 
 using rotorlab::testing::ChildProcess;
 
 namespace {
 constexpr int kDomain = 41;  // this test's own DDS domain (ctest -j must not cross-talk)
-constexpr double kAzRef = 0.2, kElRef = 0.3;
 const std::string kBin = ROTORLAB_BIN_DIR;
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
@@ -30,8 +30,11 @@ TEST(WalkingSkeleton, SimulatedTrmsReachesSetpointAndStopsSafely) {
   const std::string rig = "it-skeleton-" + std::to_string(getpid());
   const std::string config = rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir + "/rig.toml",
                                                              {{"name = \"trms\"", "name = \"" + rig + "\""},
-                                                              {"domain = 0", "domain = " + std::to_string(kDomain)},
-                                                              {"reference = [0.2, 0.3]", "reference = [0.2, 0.3]"}});
+                                                              {"domain = 0", "domain = " + std::to_string(kDomain)}});
+  // The setpoint and the State decimation come from the deployment the processes run.
+  const auto deployment = rotorlab::config::LoadDeployment(config);
+  const double az_ref = deployment.rig.reference.at(0), el_ref = deployment.rig.reference.at(1);
+  const auto decimation = static_cast<uint64_t>(deployment.telemetry.state_decimation);
 
   rotorlab::ipc::DdsParticipant dds(kDomain, true);
   rotorlab::ipc::DdsReader state(dds, &rotorlab_msg_State_desc, rotorlab::ipc::kStateTopic, rotorlab::ipc::TopicQos::kState, 4096);
@@ -69,11 +72,11 @@ TEST(WalkingSkeleton, SimulatedTrmsReachesSetpointAndStopsSafely) {
   ASSERT_GT(received, 0u) << "no State received on domain " << kDomain << "\ndaemon:\n" << daemon.Stdout() << daemon.Stderr();
   ASSERT_GT(tail_samples, 0);
   const double az = az_sum / tail_samples, el = el_sum / tail_samples;
-  const uint64_t expected = (last_cycle - first_cycle) / 10 + 1;  // state_decimation = 10
+  const uint64_t expected = (last_cycle - first_cycle) / decimation + 1;
   std::printf("State samples: %llu received of %llu expected (%.1f %%); mean over the last 2 s: az %.4f rad, el %.4f rad\n",
               static_cast<unsigned long long>(received), static_cast<unsigned long long>(expected), 100.0 * static_cast<double>(received) / static_cast<double>(expected), az, el);
-  EXPECT_NEAR(az, kAzRef, 0.02);
-  EXPECT_NEAR(el, kElRef, 0.02);
+  EXPECT_NEAR(az, az_ref, 0.02);
+  EXPECT_NEAR(el, el_ref, 0.02);
   EXPECT_GE(static_cast<double>(received), 0.9 * static_cast<double>(expected));
 
   // The CLI's documented JSON interfaces, against the live rig.
