@@ -80,12 +80,6 @@ DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type
   writer_ = DdsEntity(w);
 }
 
-uint32_t DdsWriter::matched_readers() const noexcept {
-  dds_publication_matched_status_t st{};
-  if (dds_get_publication_matched_status(writer_.get(), &st) < 0) return 0;
-  return st.current_count;
-}
-
 DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth)
     : topic_(CreateTopic(p, type, topic)) {
   dds_qos_t* q = MakeQos(qos, history_depth);

@@ -24,6 +24,5 @@ inline constexpr timespec ToTimespec(int64_t ns) noexcept {
 }
 
 inline constexpr double NsToSeconds(int64_t ns) noexcept { return static_cast<double>(ns) * 1e-9; }
-inline constexpr int64_t SecondsToNs(double s) noexcept { return static_cast<int64_t>(s * 1e9 + (s >= 0 ? 0.5 : -0.5)); }
 
 }  // namespace rotorlab

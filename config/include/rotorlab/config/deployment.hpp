@@ -61,7 +61,6 @@ struct TrmsConfig {
 struct TelemetryConfig {
   int state_decimation = 10;       ///< publish State every N cycles
   double status_period_ms = 500.0;
-  int ring_capacity_log2 = 12;     ///< reserved; the ring is fixed at 4096 records
 };
 
 struct DdsConfig {

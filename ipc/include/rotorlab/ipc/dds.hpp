@@ -61,8 +61,6 @@ class DdsWriter {
   DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos);
   /// Not realtime-safe (serialization, sockets). Returns false on a DDS error.
   bool Write(const void* sample) noexcept { return dds_write(writer_.get(), sample) >= 0; }
-  /// Number of matched readers (for diagnostics and tests).
-  [[nodiscard]] uint32_t matched_readers() const noexcept;
 
  private:
   DdsEntity topic_;

@@ -41,7 +41,6 @@ class IoxPublisher {
     sample.publish();
     return true;
   }
-  [[nodiscard]] bool has_subscribers() const noexcept { return publisher_.hasSubscribers(); }
 
  private:
   static iox::popo::PublisherOptions Options() {

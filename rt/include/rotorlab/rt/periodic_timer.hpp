@@ -18,7 +18,7 @@ struct WakeInfo {
 
 class PeriodicTimer {
  public:
-  /// Not realtime-safe to construct? It is: no allocation. period_ns > 0.
+  /// Realtime-safe (no allocation). period_ns must be > 0; a non-positive one becomes 1 ns.
   explicit PeriodicTimer(int64_t period_ns) noexcept;
 
   /// Start counting boundaries from now + one period. Realtime-safe.
