@@ -3,19 +3,100 @@
 #include <stdexcept>
 #include <string>
 
+#include "rotorlab/plants/ce150.hpp"
+#include "rotorlab/plants/plant_settings.hpp"
+#include "rotorlab/plants/quadrotor.hpp"
 #include "rotorlab/plants/trms.hpp"
+#include "rotorlab/plants/trms_ta.hpp"
 
 namespace rotorlab::plants {
+namespace {
 
-std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantOptions& options) {
-  if (name == "trms") {
-    trms::TbParams p;
-    p.clamp_speeds = options.trms.clamp_speeds;
-    p.printed_main_polynomial = options.trms.printed_main_polynomial;
-    p.input_limit = options.trms.input_limit;
-    return std::make_unique<trms::TrmsTB>(p);
+// Each builder reads its options, applies nominal values and scales, and hands back the plant and
+// its final parameter list.
+struct Built {
+  std::unique_ptr<Plant> plant;
+  std::vector<ParameterValue> parameters;
+};
+
+std::vector<ParameterValue> Values(const std::vector<NumberRef>& refs) {
+  std::vector<ParameterValue> out;
+  for (const auto& r : refs) out.push_back({std::string(r.name), std::string(r.unit), *r.value});
+  return out;
+}
+
+Built BuildTrms(const PlantSettings& s) {
+  OptionReader options(s);
+  const std::string model = options.String("model", "TB", {"TB", "TA"});
+  if (model == "TA") {
+    trms_ta::TaParams p;
+    p.input_limit_v = options.Number("input_limit", 2.5, 0.01, 24.0);
+    options.Finish();
+    const auto refs = trms_ta::ParameterRefs(p);
+    ApplyParameterSettings(s, refs);
+    return {std::make_unique<trms_ta::TrmsTA>(p), Values(refs)};
   }
-  throw std::invalid_argument("unknown plant '" + std::string(name) + "' (known: trms)");
+  trms::TbParams p;
+  if (options.String("params", "thesis", {"thesis", "S1"}) == "S1") trms::UseS1Parameters(p);
+  p.clamp_speeds = options.Bool("clamp_speeds", true);
+  p.printed_main_polynomial = options.Bool("printed_main_polynomial", false);
+  p.input_limit = options.Number("input_limit", 1.0, 0.01, 1.0);
+  const bool rest_zero = options.String("elevation_zero", "horizontal", {"horizontal", "rest"}) == "rest";
+  options.Finish();
+  const auto refs = trms::ParameterRefs(p);
+  ApplyParameterSettings(s, refs);
+  if (rest_zero) p.elevation_offset_rad = -trms::RestElevation(p);  // D7: the encoder reads 0 at rest
+  return {std::make_unique<trms::TrmsTB>(p), Values(refs)};
+}
+
+Built BuildCe150(const PlantSettings& s) {
+  OptionReader options(s);
+  ce150::Ce150Params p;
+  p.reciprocal_inertia = options.String("inertia_mode", "literal", {"literal", "reciprocal"}) == "reciprocal";
+  p.gyro_sign = options.Number("gyro_sign", 1.0, -1.0, 1.0);
+  if (p.gyro_sign != 1.0 && p.gyro_sign != -1.0) {
+    for (const auto& o : s.options) {
+      if (o.key == "gyro_sign") throw SettingError(o.key, o.line, "expected +1 (eq. 2.1) or -1 (eq. 2.12b)");
+    }
+  }
+  p.full_azimuth_geometry = options.Bool("full_azimuth_geometry", false);
+  p.input_limit_mu = options.Number("input_limit", 1.0, 0.01, 1.0);
+  options.Finish();
+  const auto refs = ce150::ParameterRefs(p);
+  ApplyParameterSettings(s, refs);
+  return {std::make_unique<ce150::Ce150>(p), Values(refs)};
+}
+
+Built BuildQuadrotor(const PlantSettings& s) {
+  OptionReader options(s);
+  quadrotor::QuadParams p;
+  p.ground = options.Bool("ground", true);
+  options.Finish();
+  const auto refs = quadrotor::ParameterRefs(p);
+  ApplyParameterSettings(s, refs);
+  if (p.motor_tau_s < 0.0) {
+    int line = 0;
+    for (const auto& n : s.nominal) line = n.key == "motor_tau" ? n.line : line;
+    throw SettingError("nominal.motor_tau", line, "expected a motor time constant >= 0 (0 = ideal motors)");
+  }
+  return {std::make_unique<quadrotor::Quadrotor>(p), Values(refs)};
+}
+
+Built Build(std::string_view name, const PlantSettings& settings) {
+  if (name == "trms") return BuildTrms(settings);
+  if (name == "ce150") return BuildCe150(settings);
+  if (name == "quadrotor") return BuildQuadrotor(settings);
+  throw std::invalid_argument("unknown plant '" + std::string(name) + "' (known: trms, ce150, quadrotor)");
+}
+
+}  // namespace
+
+std::vector<std::string_view> KnownPlants() { return {"trms", "ce150", "quadrotor"}; }
+
+std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantSettings& settings) { return Build(name, settings).plant; }
+
+std::vector<ParameterValue> PlantParameters(std::string_view name, const PlantSettings& settings) {
+  return Build(name, settings).parameters;
 }
 
 }  // namespace rotorlab::plants

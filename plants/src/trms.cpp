@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace rotorlab::plants::trms {
 namespace {
@@ -56,9 +57,40 @@ RotorMap TailRotor(double tail_drive, const TbParams& p) noexcept {
   return Rotor(kTailSpeed, kTailThrust, tail_drive, p.clamp_speeds, p.tail_speed_min_radps, p.tail_speed_max_radps);
 }
 
-void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<double> xdot, const TbParams& p) noexcept {
-  const double u_main = std::clamp(u[kMain], -p.input_limit, p.input_limit);
-  const double u_tail = std::clamp(u[kTail], -p.input_limit, p.input_limit);
+void UseS1Parameters(TbParams& p) noexcept {
+  p.k_h = 0.0095;
+  p.k_v = 0.00545;
+  p.j_tr_kgm2 = 1.6543e-5;
+  p.j_mr_kgm2 = 2.65e-5;
+}
+
+std::vector<NumberRef> ParameterRefs(TbParams& p) {
+  return {{"l_m", "m", &p.l_m_m},
+          {"l_t", "m", &p.l_t_m},
+          {"k_v", "N m s/rad", &p.k_v},
+          {"k_h", "N m s/rad", &p.k_h},
+          {"j_mr", "kg m^2", &p.j_mr_kgm2},
+          {"j_tr", "kg m^2", &p.j_tr_kgm2},
+          {"T_mr", "s", &p.t_mr_s},
+          {"T_tr", "s", &p.t_tr_s},
+          {"D", "kg m^2", &p.d_kgm2},
+          {"E", "kg m^2", &p.e_kgm2},
+          {"G", "kg m^2", &p.g_kgm2},
+          {"S_f", "-", &p.s_f},
+          {"g", "m/s^2", &p.gravity_mps2},
+          {"inv_J_v", "1/(kg m^2)", &p.inv_j_v},
+          {"gravity_cos", "kg m", &p.gravity_cos_kgm},
+          {"gravity_sin", "kg m", &p.gravity_sin_kgm},
+          {"centrifugal", "kg m^2", &p.centrifugal_kgm2}};
+}
+
+void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
+                  const TbParams& p, Evaluation mode) noexcept {
+  const double limit = mode.saturate_inputs ? p.input_limit : std::numeric_limits<double>::infinity();
+  const double u_main = std::clamp(u[kMain], -limit, limit);
+  const double u_tail = std::clamp(u[kTail], -limit, limit);
+  const double az_torque = d.size() > kAzTorque ? d[kAzTorque] : 0.0;
+  const double el_torque = d.size() > kElTorque ? d[kElTorque] : 0.0;
   const double el = x[kEl];
   const double az_rate = x[kAzRate];
   const double el_rate = x[kElRate];
@@ -75,13 +107,13 @@ void DerivativeTB(std::span<const double> x, std::span<const double> u, std::spa
   xdot[kAzRate] = (p.l_t_m * p.s_f * tail.thrust * cos_el - p.k_h * az_rate -
                    (p.d_kgm2 - p.e_kgm2) * az_rate * el_rate * std::sin(2.0 * el) -
                    p.j_mr_kgm2 * main.speed_radps * el_rate * sin_el +
-                   (p.j_mr_kgm2 / p.t_mr_s) * (u_main - x[kMainDrive]) * main.dspeed_du * cos_el) /
+                   (p.j_mr_kgm2 / p.t_mr_s) * (u_main - x[kMainDrive]) * main.dspeed_du * cos_el + az_torque) /
                   j_h;
   // Eq. 2.21d: main thrust, gravity, friction, centrifugal term, tail rotor's reaction torque.
   xdot[kElRate] = p.inv_j_v * (p.l_m_m * p.s_f * main.thrust -
                                p.gravity_mps2 * (p.gravity_cos_kgm * cos_el + p.gravity_sin_kgm * sin_el) - p.k_v * el_rate -
                                p.centrifugal_kgm2 * az_rate * az_rate * std::sin(2.0 * el) +
-                               (p.j_tr_kgm2 / p.t_tr_s) * (u_tail - x[kTailDrive]) * tail.dspeed_du);
+                               (p.j_tr_kgm2 / p.t_tr_s) * (u_tail - x[kTailDrive]) * tail.dspeed_du + el_torque);
   xdot[kTailDrive] = (u_tail - x[kTailDrive]) / p.t_tr_s;
   xdot[kMainDrive] = (u_main - x[kMainDrive]) / p.t_mr_s;
 }
@@ -102,5 +134,18 @@ Result<double, TrimError> MainTrimInput(double elevation_rad, const TbParams& p)
 }
 
 double RestElevation(const TbParams& p) noexcept { return std::atan2(-p.gravity_cos_kgm, p.gravity_sin_kgm); }
+
+Status<TrimError> TrmsTB::Trim(double coordinate, std::span<double> x, std::span<double> u) const noexcept {
+  const double elevation_rad = coordinate - params_.elevation_offset_rad;
+  if (!(std::abs(elevation_rad) < 1.5707963267948966)) return MakeErr(TrimError::kOutOfRange);
+  const auto main = MainTrimInput(elevation_rad, params_);
+  if (!main.ok()) return MakeErr(main.error());
+  for (double& v : x) v = 0.0;
+  x[kEl] = elevation_rad;
+  x[kMainDrive] = main.value();  // T-B has no static reaction torque: the tail input is 0
+  u[kMain] = main.value();
+  u[kTail] = 0.0;
+  return {};
+}
 
 }  // namespace rotorlab::plants::trms

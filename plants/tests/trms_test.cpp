@@ -97,6 +97,27 @@ TEST(TrmsTB, JacobianAtRestMatchesSpec) {
   EXPECT_NEAR(lin.B(kAzRate, kMain), 0.296221, 2e-6);
 }
 
+// The third point of §1.1: trim at el = 0 with the printed ω_m (u_v* = 0.4874). The slope of the
+// main thrust along the trim curve makes a46 11× its value at the origin.
+TEST(TrmsTB, JacobianAtPrintedTrimMatchesSpec) {
+  TbParams p;
+  p.printed_main_polynomial = true;
+  const TrmsTB plant(p);
+  std::array<double, kNumStates> x{};
+  std::array<double, kNumInputs> u{};
+  ASSERT_TRUE(plant.Trim(0.0, x, u).ok());
+  EXPECT_NEAR(u[kMain], 0.4874, 6e-5);
+  const auto lin = JacobianAt(Eigen::Map<Eigen::VectorXd>(x.data(), 6), Eigen::Map<Eigen::VectorXd>(u.data(), 2), p);
+  EXPECT_NEAR(lin.A(kAzRate, kMainDrive), -0.11612, 2e-5);
+  EXPECT_NEAR(lin.A(kElRate, kMainDrive), 2.51727, 2e-5);
+  EXPECT_NEAR(lin.B(kAzRate, kMain), 0.11612, 2e-5);
+  // The other entries equal their values at X = 0.
+  const auto origin = JacobianAt(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(2), p);
+  for (auto [i, j] : {std::pair{kAzRate, kAzRate}, {kAzRate, kTailDrive}, {kElRate, kEl}, {kElRate, kElRate}, {kElRate, kTailDrive}}) {
+    EXPECT_NEAR(lin.A(i, j), origin.A(i, j), 1e-6) << i << "," << j;
+  }
+}
+
 TEST(TrmsTB, TrimTableCorrectedPolynomial) {
   const TbParams p;
   const std::array<std::pair<double, double>, 8> table{{{-0.4, 0.2460}, {-0.2, 0.3719}, {0.0, 0.4789}, {0.2, 0.6025},
@@ -119,6 +140,54 @@ TEST(TrmsTB, TrimTablePrintedPolynomialAndUnreachableTrim) {
   EXPECT_NEAR(MainTrimInput(0.3, p).value(), 0.8412, 6e-5);
   EXPECT_NEAR(MainTrimInput(0.5, p).value(), 0.9786, 6e-5);
   EXPECT_FALSE(MainTrimInput(0.6, p).ok());  // max reachable el ≈ 0.586 rad with |u| ≤ 1
+  const TrmsTB plant(p);
+  std::array<double, kNumStates> x{};
+  std::array<double, kNumInputs> u{};
+  const auto refused = plant.Trim(0.6, x, u);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error(), rotorlab::plants::TrimError::kUnreachable);
+  EXPECT_EQ(plant.Trim(2.0, x, u).error(), rotorlab::plants::TrimError::kOutOfRange);
+}
+
+// D7: with elevation_zero = "rest" the encoder reads 0 at rest and the trim is asked in that frame.
+TEST(TrmsTB, RestReferencedElevation) {
+  TbParams p;
+  p.elevation_offset_rad = -RestElevation(p);
+  const TrmsTB plant(p);
+  std::array<double, kNumStates> x{};
+  plant.RestState(x);
+  std::array<double, kNumOutputs> y{};
+  plant.Output(x, y);
+  EXPECT_NEAR(y[kElOut], 0.0, 1e-15);
+  std::array<double, kNumInputs> u{};
+  ASSERT_TRUE(plant.Trim(0.5325 + 0.3, x, u).ok());
+  EXPECT_NEAR(x[kEl], 0.3, 1e-4);
+  EXPECT_NEAR(u[kMain], 0.6929, 6e-5);
+}
+
+// D6: the S1 parameter set swaps the friction and rotor-inertia values.
+TEST(TrmsTB, S1ParameterSet) {
+  TbParams p;
+  UseS1Parameters(p);
+  EXPECT_EQ(p.k_h, 0.0095);
+  EXPECT_EQ(p.k_v, 0.00545);
+  EXPECT_EQ(p.j_mr_kgm2, 2.65e-5);
+  EXPECT_EQ(p.j_tr_kgm2, 1.6543e-5);
+  const auto lin = JacobianAt(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(2), p);
+  EXPECT_NEAR(lin.A(kAzRate, kAzRate), -0.0095 / (p.e_kgm2 + p.g_kgm2), 1e-6);
+}
+
+// A disturbance torque enters each axis through its inertia.
+TEST(TrmsTB, DisturbanceTorques) {
+  const TbParams p;
+  std::array<double, kNumStates> x{};
+  std::array<double, kNumStates> base{}, pushed{};
+  const std::array<double, kNumInputs> u{};
+  const std::array<double, kNumDisturbances> d{0.01, 0.02};
+  DerivativeTB(x, u, {}, base, p);
+  DerivativeTB(x, u, d, pushed, p);
+  EXPECT_NEAR(pushed[kAzRate] - base[kAzRate], 0.01 / (p.e_kgm2 + p.g_kgm2), 1e-12);
+  EXPECT_NEAR(pushed[kElRate] - base[kElRate], 0.02 * p.inv_j_v, 1e-12);
 }
 
 TEST(TrmsTB, InputIsSaturated) {
@@ -147,22 +216,30 @@ TEST(TrmsTB, OpenLoopBehaviour) {
   EXPECT_GT(y[kAz], 3.0 * az_10s);  // still growing: no restoring torque on the azimuth
 }
 
-#include "rotorlab/plants/plant_factory.hpp"
-
-TEST(PlantFactory, BuildsTheTrmsWithItsOptionsAndRestState) {
-  rotorlab::plants::PlantOptions options;
-  options.trms.input_limit = 0.5;
-  const auto plant = rotorlab::plants::MakePlant("trms", options);
-  EXPECT_EQ(plant->num_states(), 6u);
-  EXPECT_EQ(plant->input_max(0), 0.5);
-  std::array<double, kNumStates> x{};
-  x.fill(9.0);
-  plant->RestState(x);
-  std::array<double, kNumStates> xdot{};
-  std::array<double, kNumInputs> safe{};
-  plant->SafeInput(safe);
-  plant->Derivative(x, safe, xdot);
-  for (double v : xdot) EXPECT_NEAR(v, 0.0, 1e-15);  // at rest with the safe output, nothing moves
-  EXPECT_EQ(x[kAz], 0.0);
-  EXPECT_THROW((void)rotorlab::plants::MakePlant("blimp"), std::invalid_argument);
+// RK4 converges at fourth order: halving the step shrinks the error of a 5 s open-loop run about
+// 16× (against a reference with a 16× smaller step).
+TEST(TrmsTB, Rk4StepHalvingConvergence) {
+  const TrmsTB plant;
+  auto f = [&plant](std::span<const double> x, std::span<const double> u, std::span<double> xdot) noexcept { plant.Derivative(x, u, xdot); };
+  const std::array<double, kNumInputs> u{0.7, 0.3};
+  auto run = [&](double h) {
+    std::array<double, kNumStates> x{};
+    plant.RestState(x);
+    const int steps = static_cast<int>(std::lround(5.0 / h));
+    for (int k = 0; k < steps; ++k) rotorlab::control::Rk4Step(f, std::span<double>(x), u, h);
+    return x;
+  };
+  const auto reference = run(0.02 / 64);
+  auto error = [&](double h) {
+    const auto x = run(h);
+    double e = 0.0;
+    for (size_t i = 0; i < kNumStates; ++i) e = std::max(e, std::abs(x[i] - reference[i]));
+    return e;
+  };
+  const double e1 = error(0.02), e2 = error(0.01), e3 = error(0.005);
+  EXPECT_GT(e1 / e2, 10.0) << e1 << " " << e2;
+  EXPECT_LT(e1 / e2, 24.0);
+  EXPECT_GT(e2 / e3, 10.0) << e2 << " " << e3;
+  EXPECT_LT(e2 / e3, 24.0);
+  EXPECT_LT(error(0.001), 1e-9);  // the simulator's 1 ms step
 }

@@ -1,38 +1,76 @@
 #pragma once
-// A rig's nonlinear model as a pure function ẋ = f(x, u) with named states, inputs and outputs,
-// input limits and a safe output (design.md §2, model-spec §6).
+// A rig's nonlinear model ẋ = f(x, u, d; p) with named states, inputs, outputs and disturbance
+// inputs, input limits, a safe output, a rest state and a trim solver (design.md §2, model-spec §6).
+// The parameters p are fixed at construction (nominal values times their scales).
 //
 // Realtime-safe: every noexcept member (the simulator integrates through them every step).
 // Construction is configuration time.
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string_view>
 
+#include "rotorlab/common/result.hpp"
+
 namespace rotorlab::plants {
+
+/// How f is evaluated. The simulator uses the defaults. Linearization uses kJacobian: no input
+/// saturation and no discontinuous friction (model-spec §0: sign terms are left out of every
+/// Jacobian), so that it is the derivative of the smooth model at any point.
+struct Evaluation {
+  bool saturate_inputs = true;
+  bool coulomb_friction = true;
+};
+inline constexpr Evaluation kSimulation{};
+inline constexpr Evaluation kJacobian{false, false};
+
+enum class TrimError : uint8_t {
+  kUnreachable,  ///< no input within the limits holds the plant there
+  kOutOfRange,   ///< the operating point is outside the model's domain
+};
 
 class Plant {
  public:
   virtual ~Plant() = default;
 
+  /// The configured plant name ("trms", "ce150", "quadrotor").
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
+  /// One line naming the model and its variant, e.g. "TRMS 33-949, model T-B (thesis 2.21-2.24)".
+  [[nodiscard]] virtual std::string_view description() const noexcept = 0;
   [[nodiscard]] virtual std::span<const std::string_view> state_names() const noexcept = 0;
   [[nodiscard]] virtual std::span<const std::string_view> input_names() const noexcept = 0;
   [[nodiscard]] virtual std::span<const std::string_view> output_names() const noexcept = 0;
+  /// External torques/forces the simulator may apply (scheduled disturbances), with units in the name.
+  [[nodiscard]] virtual std::span<const std::string_view> disturbance_names() const noexcept = 0;
+  /// The unit of every input ("drive units", "V", "MU", "rad/s").
+  [[nodiscard]] virtual std::string_view input_unit() const noexcept = 0;
   [[nodiscard]] size_t num_states() const noexcept { return state_names().size(); }
   [[nodiscard]] size_t num_inputs() const noexcept { return input_names().size(); }
   [[nodiscard]] size_t num_outputs() const noexcept { return output_names().size(); }
+  [[nodiscard]] size_t num_disturbances() const noexcept { return disturbance_names().size(); }
 
-  /// ẋ = f(x, u). The input is saturated to the limits first, as the drive electronics do.
-  virtual void Derivative(std::span<const double> x, std::span<const double> u, std::span<double> xdot) const noexcept = 0;
+  /// ẋ = f(x, u, d). An empty d means no disturbance. With kSimulation the input is saturated to
+  /// the limits first, as the drive electronics do.
+  virtual void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
+                        Evaluation mode) const noexcept = 0;
+  void Derivative(std::span<const double> x, std::span<const double> u, std::span<double> xdot) const noexcept {
+    Evaluate(x, u, {}, xdot, kSimulation);
+  }
   /// y = h(x): what the sensors measure.
   virtual void Output(std::span<const double> x, std::span<double> y) const noexcept = 0;
   [[nodiscard]] virtual double input_min(size_t i) const noexcept = 0;
   [[nodiscard]] virtual double input_max(size_t i) const noexcept = 0;
-  /// The rig's safe output: what a driver applies when commands stop (motors off for the TRMS).
+  /// The rig's safe output: what a driver applies when commands stop (motors off).
   virtual void SafeInput(std::span<double> u) const noexcept = 0;
   /// Where the rig rests with the safe output applied: the simulator's default initial state.
   virtual void RestState(std::span<double> x) const noexcept = 0;
+
+  /// The coordinate the trim solver is parameterised by ("elevation" [rad] or "altitude" [m]).
+  [[nodiscard]] virtual std::string_view trim_coordinate() const noexcept = 0;
+  /// An equilibrium (x*, u*) with f(x*, u*) = 0 at the given value of trim_coordinate().
+  /// Realtime-safe (bounded iterations), though callers use it at configuration time.
+  virtual Status<TrimError> Trim(double coordinate, std::span<double> x, std::span<double> u) const noexcept = 0;
 };
 
 }  // namespace rotorlab::plants

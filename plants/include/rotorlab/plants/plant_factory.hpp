@@ -1,26 +1,29 @@
 #pragma once
-// Build a plant by its configured name and options. Not realtime-safe (configuration time).
-// PlantOptions mirrors the plant tables of a deployment file (config/ may not depend on plants/,
-// so the daemon and the drivers copy config::TrmsConfig into it).
+// Build a plant by its configured name from the plant table of a deployment (options, nominal
+// values and scales; docs/plants.md lists every key). Not realtime-safe (configuration time).
 
 #include <memory>
 #include <string_view>
+#include <vector>
 
+#include "rotorlab/common/setting.hpp"
 #include "rotorlab/plants/plant.hpp"
 
 namespace rotorlab::plants {
 
-struct TrmsOptions {
-  bool clamp_speeds = true;
-  bool printed_main_polynomial = false;
-  double input_limit = 1.0;  ///< |u| ≤ input_limit [drive units]
-};
+/// The plant names MakePlant knows.
+std::vector<std::string_view> KnownPlants();
 
-struct PlantOptions {
-  TrmsOptions trms;
-};
+/// @throws std::invalid_argument for an unknown plant name, SettingError for a bad setting.
+std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantSettings& settings = {});
 
-/// @throws std::invalid_argument for an unknown plant name.
-std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantOptions& options = {});
+/// The numeric parameters of the plant `name` would be built with, after its settings, as
+/// (name, unit, value): for `rotorlab plant params` and the docs. @throws as MakePlant.
+struct ParameterValue {
+  std::string name;
+  std::string unit;
+  double value;
+};
+std::vector<ParameterValue> PlantParameters(std::string_view name, const PlantSettings& settings = {});
 
 }  // namespace rotorlab::plants

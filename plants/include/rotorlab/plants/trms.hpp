@@ -5,19 +5,23 @@
 // States (thesis order): az [rad], el [rad, from the horizontal, + = main rotor up], az_rate [rad/s],
 // el_rate [rad/s], tail_drive [drive units] (x5, lagged tail input), main_drive [drive units] (x6).
 // Inputs: u = [main, tail] in normalized drive units, saturated to ±1 (D4).
-// Outputs: y = [az, el].
+// Outputs: y = [az, el] (el shifted by elevation_offset_rad when trms.elevation_zero = "rest", D7).
+// Disturbances: d = [az_torque_nm, el_torque_nm], external torques about the two axes [N·m].
 
 #include <array>
 #include <string_view>
+#include <vector>
 
 #include "rotorlab/common/result.hpp"
 #include "rotorlab/plants/plant.hpp"
+#include "rotorlab/plants/plant_settings.hpp"
 
 namespace rotorlab::plants::trms {
 
 enum StateIndex : size_t { kAz = 0, kEl = 1, kAzRate = 2, kElRate = 3, kTailDrive = 4, kMainDrive = 5, kNumStates = 6 };
 enum InputIndex : size_t { kMain = 0, kTail = 1, kNumInputs = 2 };
 enum OutputIndex : size_t { kAzOut = 0, kElOut = 1, kNumOutputs = 2 };
+enum DisturbanceIndex : size_t { kAzTorque = 0, kElTorque = 1, kNumDisturbances = 2 };
 
 /// Table 2.1 constants and the options of model-spec §1.1. Defaults are the spec's.
 struct TbParams {
@@ -43,7 +47,13 @@ struct TbParams {
   bool printed_main_polynomial = false;  ///< use the thesis's printed ω_m (99.99, −1283.64) instead of the source's
   double main_speed_min_radps = -568.0, main_speed_max_radps = 668.0;
   double tail_speed_min_radps = -1381.0, tail_speed_max_radps = 1630.0;
+  double elevation_offset_rad = 0.0;  ///< added to the measured elevation (D7: +0.5325 for "rest")
 };
+
+/// D6: the S1/S4 parameter set swaps k_h ↔ k_v and j_mr ↔ j_tr (k_v = 0.00545 there).
+void UseS1Parameters(TbParams& p) noexcept;
+/// The numeric parameters by name, for [trms.nominal] and [trms.scale].
+std::vector<NumberRef> ParameterRefs(TbParams& p);
 
 /// Rotor speed and thrust maps with their derivatives (eq. 2.24).
 struct RotorMap {
@@ -55,10 +65,12 @@ struct RotorMap {
 RotorMap MainRotor(double main_drive, const TbParams& p) noexcept;
 RotorMap TailRotor(double tail_drive, const TbParams& p) noexcept;
 
-/// Eqs. 2.21–2.23 (model-spec §1.1). Realtime-safe.
-void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<double> xdot, const TbParams& p) noexcept;
-
-enum class TrimError : uint8_t { kUnreachable };
+/// Eqs. 2.21–2.23 (model-spec §1.1); d may be empty. Realtime-safe.
+void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
+                  const TbParams& p, Evaluation mode = kSimulation) noexcept;
+inline void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<double> xdot, const TbParams& p) noexcept {
+  DerivativeTB(x, u, {}, xdot, p);
+}
 
 /// Hover trim at elevation el* (model-spec §1.1): u_h* = 0 and the main input u_v* with
 /// l_m S_f F_v(ω_m(u_v*)) = g (0.0099 cos el* + 0.0168 sin el*). Realtime-safe (bisection, 80 steps).
@@ -72,15 +84,21 @@ class TrmsTB final : public Plant {
   explicit TrmsTB(const TbParams& params = {}) noexcept : params_(params) {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "trms"; }
+  [[nodiscard]] std::string_view description() const noexcept override {
+    return "TRMS 33-949, model T-B (thesis 2.21-2.24, model-spec 1.1)";
+  }
   [[nodiscard]] std::span<const std::string_view> state_names() const noexcept override { return kStateNames; }
   [[nodiscard]] std::span<const std::string_view> input_names() const noexcept override { return kInputNames; }
   [[nodiscard]] std::span<const std::string_view> output_names() const noexcept override { return kOutputNames; }
-  void Derivative(std::span<const double> x, std::span<const double> u, std::span<double> xdot) const noexcept override {
-    DerivativeTB(x, u, xdot, params_);
+  [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept override { return kDisturbanceNames; }
+  [[nodiscard]] std::string_view input_unit() const noexcept override { return "drive units"; }
+  void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
+                Evaluation mode) const noexcept override {
+    DerivativeTB(x, u, d, xdot, params_, mode);
   }
   void Output(std::span<const double> x, std::span<double> y) const noexcept override {
     y[kAzOut] = x[kAz];
-    y[kElOut] = x[kEl];
+    y[kElOut] = x[kEl] + params_.elevation_offset_rad;
   }
   [[nodiscard]] double input_min(size_t) const noexcept override { return -params_.input_limit; }
   [[nodiscard]] double input_max(size_t) const noexcept override { return params_.input_limit; }
@@ -92,11 +110,15 @@ class TrmsTB final : public Plant {
     for (double& v : x) v = 0.0;
     x[kEl] = RestElevation(params_);  // the beam hangs at −0.5325 rad with the motors off
   }
+  [[nodiscard]] std::string_view trim_coordinate() const noexcept override { return "elevation"; }
+  /// Hover at the measured elevation `coordinate` [rad] (so with elevation_zero = "rest", 0 is rest).
+  Status<TrimError> Trim(double coordinate, std::span<double> x, std::span<double> u) const noexcept override;
   [[nodiscard]] const TbParams& params() const noexcept { return params_; }
 
   static constexpr std::array<std::string_view, kNumStates> kStateNames{"az", "el", "az_rate", "el_rate", "tail_drive", "main_drive"};
   static constexpr std::array<std::string_view, kNumInputs> kInputNames{"main", "tail"};
   static constexpr std::array<std::string_view, kNumOutputs> kOutputNames{"az", "el"};
+  static constexpr std::array<std::string_view, kNumDisturbances> kDisturbanceNames{"az_torque_nm", "el_torque_nm"};
 
  private:
   TbParams params_;

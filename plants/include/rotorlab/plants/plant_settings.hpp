@@ -1,0 +1,43 @@
+#pragma once
+// Reading a plant's table of a deployment ([trms], [ce150], [quadrotor]) into its parameter
+// struct: options by name, then nominal-value overrides, then uncertainty scales (issue 3: "nominal
+// values plus a per-parameter scale"). Not realtime-safe: configuration time only.
+// @throws SettingError naming the key ("nominal.k_v") and its line.
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rotorlab/common/setting.hpp"
+
+namespace rotorlab::plants {
+
+/// A named numeric parameter of a plant, bound to its storage in a parameter struct.
+struct NumberRef {
+  std::string_view name;
+  std::string_view unit;
+  double* value;
+};
+
+/// Typed access to the options of a plant table; Finish() refuses options nobody read.
+class OptionReader {
+ public:
+  explicit OptionReader(const PlantSettings& settings) : settings_(settings) {}
+  bool Bool(std::string_view key, bool fallback);
+  double Number(std::string_view key, double fallback, double min, double max);
+  std::string String(std::string_view key, std::string fallback, std::initializer_list<std::string_view> choices);
+  /// @throws SettingError for the first option that was not read, listing the known ones.
+  void Finish() const;
+
+ private:
+  const Setting* Find(std::string_view key);
+  const PlantSettings& settings_;
+  std::vector<std::string> read_;
+};
+
+/// Applies [<plant>.nominal] (replace a value) then [<plant>.scale] (multiply it, > 0) to the
+/// parameters. Unknown names are refused with the list of known ones.
+void ApplyParameterSettings(const PlantSettings& settings, std::span<const NumberRef> parameters);
+
+}  // namespace rotorlab::plants
