@@ -1,8 +1,10 @@
 #include "rotorlab/config/deployment.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -12,7 +14,6 @@ namespace rotorlab::config {
 namespace {
 
 using detail::Section;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Fnv1a64Hex(const std::string& bytes) {
   uint64_t h = 0xcbf29ce484222325ULL;
@@ -25,9 +26,75 @@ std::string Fnv1a64Hex(const std::string& bytes) {
   return buf;
 }
 
-// Number of outputs per plant, for checking the reference's length.
-size_t PlantOutputs(const std::string& plant) { return plant == "trms" ? 2 : 0; }
-size_t PlantStates(const std::string& plant) { return plant == "trms" ? 6 : 0; }
+const std::vector<std::string> kPlants{"trms", "ce150", "quadrotor"};
+
+int LineOr(int line, int fallback) { return line > 0 ? line : fallback; }
+
+void ReadSim(Section& top, Deployment& d) {
+  Section sim = top.Table("sim");
+  d.sim.line = sim.line();
+  d.sim.mode = sim.String("mode", "realtime", {"realtime", "lockstep"});
+  d.sim.rate_hz = sim.Number("rate_hz", 1000.0, 1.0, 20000.0, "Hz");
+  d.sim.step_s = sim.Number("step_s", 0.001, 1e-6, 0.1, "s");
+  if (sim.has("initial_state")) d.sim.initial_state_line = static_cast<int>(sim.Raw("initial_state")->source().begin.line);
+  d.sim.initial_state = sim.Numbers("initial_state", std::vector<double>{}, 1, 16);
+  d.sim.command_timeout_ms = sim.Number("command_timeout_ms", 100.0, 1.0, 60000.0, "ms");
+  d.sim.seed = static_cast<uint64_t>(sim.Integer("seed", 1, 0, std::numeric_limits<int>::max()));
+  d.sim.actuator_delay_ms = sim.Number("actuator_delay_ms", 0.0, 0.0, 1000.0, "ms");
+  if (d.sim.step_s > 1.0 / d.sim.rate_hz + 1e-12) {
+    sim.Fail("step_s", "expected a step no longer than the sample period 1/rate_hz = " + std::to_string(1.0 / d.sim.rate_hz) + " s");
+  }
+  Section sensors = sim.Table("sensors");
+  for (const std::string& name : sensors.Keys()) {
+    Section c = sensors.Table(name);
+    if (!c.present()) sensors.Fail(name, "expected a table [sim.sensors." + name + "]");
+    SensorChannelConfig ch;
+    ch.name = name;
+    ch.line = c.line();
+    ch.noise_std = c.Number("noise_std", 0.0, 0.0, 1e6, "output unit");
+    ch.quantum = c.Number("quantum", 0.0, 0.0, 1e6, "output unit");
+    ch.rate_hz = c.Number("rate_hz", 0.0, 0.0, d.sim.rate_hz, "Hz");
+    ch.delay_ms = c.Number("delay_ms", 0.0, 0.0, 1000.0, "ms");
+    c.Finish();
+    d.sim.sensors.push_back(ch);
+  }
+  sensors.Finish();
+  for (Section& t : sim.TableArray("disturbances")) {
+    DisturbanceConfig dist;
+    dist.line = t.line();
+    dist.input = t.String("input", std::nullopt);
+    dist.start_s = t.Number("start_s", std::nullopt, 0.0, 1e9, "s");
+    dist.duration_s = t.Number("duration_s", 0.0, 0.0, 1e9, "s");
+    dist.value = t.Number("value", std::nullopt, -1e9, 1e9, "unit of the input");
+    t.Finish();
+    d.sim.disturbances.push_back(dist);
+  }
+  for (Section& t : sim.TableArray("faults")) {
+    SensorFaultConfig f;
+    f.line = t.line();
+    f.kind = t.String("kind", std::nullopt, {"off", "stuck", "nan", "out_of_range", "delayed", "intermittent"});
+    const bool needs_channel = f.kind != "intermittent" && f.kind != "off";
+    f.channel = t.String("channel", needs_channel ? std::nullopt : std::optional<std::string>(""));
+    f.start_s = t.Number("start_s", 0.0, 0.0, 1e9, "s");
+    f.duration_s = t.Number("duration_s", 0.0, 0.0, 1e9, "s");
+    f.value = t.Number("value", f.kind == "out_of_range" ? std::nullopt : std::optional<double>(0.0), -1e12, 1e12, "output unit");
+    f.delay_ms = t.Number("delay_ms", f.kind == "delayed" ? std::nullopt : std::optional<double>(0.0), 0.0, 1000.0, "ms");
+    f.probability = t.Number("probability", 0.5, 0.0, 1.0, "");
+    t.Finish();
+    d.sim.faults.push_back(f);
+  }
+  sim.Finish();
+}
+
+void ReadPlant(Section& top, Deployment& d) {
+  d.plant.table = d.rig.plant;
+  Section plant = top.Table(d.rig.plant);
+  Section nominal = plant.Table("nominal");
+  Section scale = plant.Table("scale");
+  d.plant.nominal = nominal.Settings();
+  d.plant.scale = scale.Settings();
+  d.plant.options = plant.Settings({"nominal", "scale"});
+}
 
 ControllerConfig ReadController(Section& controllers, const std::string& name) {
   Section s = controllers.Table(name);
@@ -37,19 +104,7 @@ ControllerConfig ReadController(Section& controllers, const std::string& name) {
   c.line = s.line();
   c.plugin = s.Identifier("plugin", std::nullopt);
   Section params = s.Table("params");
-  for (const std::string& key : params.Keys()) {
-    const toml::node* node = params.Raw(key);
-    Param p;
-    p.key = key;
-    p.line = static_cast<int>(node->source().begin.line);
-    if (node->is_floating_point()) p.value = *node->value<double>();
-    else if (node->is_integer()) p.value = static_cast<double>(*node->value<int64_t>());
-    else if (node->is_boolean()) p.value = *node->value<bool>();
-    else if (node->is_string()) p.value = *node->value<std::string>();
-    else if (node->is_array()) p.value = params.Numbers(key, std::nullopt, 1, 256);
-    else params.FailAt(*node, key, "expected a number, boolean, string or array of numbers, got " + detail::Describe(*node));
-    c.params.push_back(std::move(p));
-  }
+  c.params = params.Settings();
   params.Finish();
   s.Finish();
   return c;
@@ -79,15 +134,16 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   Section rig = top.Table("rig");
   if (!rig.present()) top.Fail("rig", "missing table [rig]");
   d.rig.name = rig.Identifier("name", std::nullopt);
-  d.rig.plant = rig.String("plant", "trms", {"trms"});
-  const size_t n_out = PlantOutputs(d.rig.plant);
-  d.rig.reference = rig.Numbers("reference", std::vector<double>(n_out, 0.0), n_out, n_out);
+  d.rig.line = rig.line();
+  d.rig.plant = rig.String("plant", "trms", kPlants);
+  if (rig.has("reference")) d.rig.reference_line = static_cast<int>(rig.Raw("reference")->source().begin.line);
+  d.rig.reference = rig.Numbers("reference", std::vector<double>{}, 1, 16);
   d.rig.controller = rig.Identifier("controller", std::nullopt);
   rig.Finish();
 
   Section exec = top.Table("executive");
   d.executive.rate_hz = exec.Number("rate_hz", 1000.0, 1.0, 20000.0, "Hz");
-  d.executive.timing = exec.String("timing", "timer", {"timer"});
+  d.executive.timing = exec.String("timing", "timer", {"timer", "sensor", "lockstep"});
   d.executive.plugin_dir = exec.String("plugin_dir", "");
   d.executive.sensor_timeout_ms = exec.Number("sensor_timeout_ms", 50.0, 0.1, 10000.0, "ms");
   exec.Finish();
@@ -99,22 +155,16 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.rt.allow_non_rt = rt.Bool("allow_non_rt", false);
   rt.Finish();
 
-  Section sim = top.Table("sim");
-  d.sim.rate_hz = sim.Number("rate_hz", 1000.0, 1.0, 20000.0, "Hz");
-  d.sim.step_s = sim.Number("step_s", 0.001, 1e-6, 0.1, "s");
-  const size_t n_x = PlantStates(d.rig.plant);
-  d.sim.initial_state = sim.Numbers("initial_state", std::vector<double>{}, n_x, n_x);
-  d.sim.command_timeout_ms = sim.Number("command_timeout_ms", 100.0, 1.0, 60000.0, "ms");
-  if (d.sim.step_s > 1.0 / d.sim.rate_hz + 1e-12) {
-    sim.Fail("step_s", "expected a step no longer than the sample period 1/rate_hz = " + std::to_string(1.0 / d.sim.rate_hz) + " s");
+  ReadSim(top, d);
+  ReadPlant(top, d);
+  if ((d.executive.timing == "lockstep") != (d.sim.mode == "lockstep")) {
+    throw ConfigError(d.path, LineOr(d.sim.line, 1), "sim.mode",
+                      "expected executive.timing = \"lockstep\" and sim.mode = \"lockstep\" together (got \"" + d.executive.timing +
+                          "\" and \"" + d.sim.mode + "\")");
   }
-  sim.Finish();
-
-  Section trms = top.Table("trms");
-  d.trms.clamp_speeds = trms.Bool("clamp_speeds", true);
-  d.trms.printed_main_polynomial = trms.Bool("printed_main_polynomial", false);
-  d.trms.input_limit = trms.Number("input_limit", 1.0, 0.01, 1.0, "drive units");
-  trms.Finish();
+  if (d.sim.mode == "lockstep" && std::abs(d.sim.rate_hz - d.executive.rate_hz) > 1e-9) {
+    throw ConfigError(d.path, LineOr(d.sim.line, 1), "sim.rate_hz", "expected the executive's rate_hz in lockstep (one sample per cycle)");
+  }
 
   Section tel = top.Table("telemetry");
   d.telemetry.state_decimation = tel.Integer("state_decimation", 10, 1, 100000);
@@ -139,6 +189,49 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   }
   top.Finish();
   return d;
+}
+
+void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const std::string_view> outputs,
+                       std::span<const std::string_view> disturbances) {
+  auto names = [](std::span<const std::string_view> list) {
+    std::string out;
+    for (auto n : list) out += (out.empty() ? "" : ", ") + std::string(n);
+    return out;
+  };
+  auto known = [](std::span<const std::string_view> list, const std::string& name) {
+    return std::find(list.begin(), list.end(), name) != list.end();
+  };
+  const std::string& plant = d.rig.plant;
+  if (!d.rig.reference.empty() && d.rig.reference.size() != outputs.size()) {
+    throw ConfigError(d.path, LineOr(d.rig.reference_line, d.rig.line), "rig.reference",
+                      "expected " + std::to_string(outputs.size()) + " values, one per output of " + plant + " (" + names(outputs) + "), got " +
+                          std::to_string(d.rig.reference.size()));
+  }
+  if (!d.sim.initial_state.empty() && d.sim.initial_state.size() != num_states) {
+    throw ConfigError(d.path, LineOr(d.sim.initial_state_line, d.sim.line), "sim.initial_state",
+                      "expected " + std::to_string(num_states) + " values, one per state of this " + plant + " model, got " +
+                          std::to_string(d.sim.initial_state.size()));
+  }
+  for (const auto& ch : d.sim.sensors) {
+    if (!known(outputs, ch.name)) {
+      throw ConfigError(d.path, ch.line, "sim.sensors." + ch.name, "expected an output of " + plant + " (" + names(outputs) + ")");
+    }
+  }
+  for (const auto& dist : d.sim.disturbances) {
+    if (!known(disturbances, dist.input)) {
+      throw ConfigError(d.path, dist.line, "sim.disturbances.input",
+                        "expected a disturbance input of " + plant + " (" + names(disturbances) + "), got \"" + dist.input + "\"");
+    }
+  }
+  for (const auto& f : d.sim.faults) {
+    if (!f.channel.empty() && !known(outputs, f.channel)) {
+      throw ConfigError(d.path, f.line, "sim.faults.channel", "expected an output of " + plant + " (" + names(outputs) + "), got \"" + f.channel + "\"");
+    }
+  }
+}
+
+ConfigError PlantSettingError(const Deployment& d, const SettingError& e) {
+  return ConfigError(d.path, e.line() > 0 ? e.line() : 1, d.plant.table + "." + e.key(), e.what());
 }
 
 Deployment LoadDeployment(const std::string& path) {

@@ -159,6 +159,38 @@ Section Section::Table(const std::string& key) {
   return Section(node != nullptr ? node->as_table() : nullptr, KeyPath(key), file_, line_);
 }
 
+std::vector<Section> Section::TableArray(const std::string& key) {
+  const toml::node* node = Lookup(key);
+  std::vector<Section> out;
+  if (node == nullptr) return out;
+  const toml::array* arr = node->as_array();
+  if (arr == nullptr || !arr->is_array_of_tables()) FailAt(*node, key, "expected an array of tables [[" + KeyPath(key) + "]], got " + Describe(*node));
+  for (size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& el = *arr->get(i);
+    out.emplace_back(el.as_table(), KeyPath(key) + "[" + std::to_string(i) + "]", file_, LineOf(el, line_));
+  }
+  return out;
+}
+
+std::vector<Setting> Section::Settings(const std::vector<std::string>& skip) {
+  std::vector<Setting> out;
+  for (const std::string& key : Keys()) {
+    if (std::find(skip.begin(), skip.end(), key) != skip.end()) continue;
+    const toml::node* node = Raw(key);
+    Setting s;
+    s.key = key;
+    s.line = LineOf(*node, line_);
+    if (node->is_floating_point()) s.value = *node->value<double>();
+    else if (node->is_integer()) s.value = static_cast<double>(*node->value<int64_t>());
+    else if (node->is_boolean()) s.value = *node->value<bool>();
+    else if (node->is_string()) s.value = *node->value<std::string>();
+    else if (node->is_array()) s.value = Numbers(key, std::nullopt, 1, 256);
+    else FailAt(*node, key, "expected a number, boolean, string or array of numbers, got " + Describe(*node));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 std::vector<std::string> Section::Keys() const {
   std::vector<std::string> keys;
   if (table_ == nullptr) return keys;

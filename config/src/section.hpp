@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rotorlab/common/setting.hpp"
 #include "rotorlab/config/error.hpp"
 
 namespace rotorlab::config::detail {
@@ -29,6 +30,10 @@ class Section {
   std::string Identifier(const std::string& key, std::optional<std::string> fallback);
   std::vector<double> Numbers(const std::string& key, std::optional<std::vector<double>> fallback, size_t min_len, size_t max_len);
   Section Table(const std::string& key);
+  /// An array of tables ([[a.b]]); empty if absent.
+  std::vector<Section> TableArray(const std::string& key);
+  /// Every key of this table (but `skip`) as an untyped Setting (numbers, booleans, strings, number arrays).
+  std::vector<Setting> Settings(const std::vector<std::string>& skip = {});
   /// Iterate a table whose keys are user-chosen names (e.g. [controllers.*]).
   [[nodiscard]] std::vector<std::string> Keys() const;
   const toml::node* Raw(const std::string& key);

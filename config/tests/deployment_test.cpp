@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <string>
+#include <string_view>
 
 #include "rotorlab/config/error.hpp"
 
@@ -46,7 +48,11 @@ TEST(Deployment, ShippedTrmsSimConfigLoads) {
 TEST(Deployment, DefaultsFillWhatIsNotWritten) {
   const Deployment d = ParseDeployment(kMinimal, "test.toml");
   EXPECT_DOUBLE_EQ(d.executive.rate_hz, 1000.0);
-  EXPECT_EQ(d.rig.reference, (std::vector<double>{0.0, 0.0}));
+  EXPECT_TRUE(d.rig.reference.empty());  // zeros, one per output of the plant
+  EXPECT_EQ(d.sim.mode, "realtime");
+  EXPECT_EQ(d.sim.seed, 1u);
+  EXPECT_TRUE(d.plant.options.empty());
+  EXPECT_EQ(d.plant.table, "trms");
   EXPECT_EQ(d.telemetry.state_decimation, 10);
   EXPECT_FALSE(d.rt.allow_non_rt);
 }
@@ -86,17 +92,109 @@ TEST(Deployment, OutOfRangeValueIsRefused) {
   EXPECT_NE(std::string(e.what()).find("an integer in [0, 99]"), std::string::npos) << e.what();
 }
 
-TEST(Deployment, WrongArrayLengthIsRefused) {
-  const auto e = ErrorOf(R"([rig]
+TEST(Deployment, LengthsAreCheckedAgainstThePlant) {
+  const Deployment d = ParseDeployment(R"([rig]
 name = "bench"
 controller = "pid"
 reference = [0.1, 0.2, 0.3]
 [controllers.pid]
 plugin = "trms_pid"
-)");
-  EXPECT_EQ(e.key(), "rig.reference");
-  EXPECT_EQ(e.line(), 4);
-  EXPECT_NE(std::string(e.what()).find("an array of 2 numbers, got 3"), std::string::npos) << e.what();
+)", "test.toml");
+  const std::array<std::string_view, 2> outputs{"az", "el"};
+  const std::array<std::string_view, 1> disturbances{"el_torque_nm"};
+  try {
+    rotorlab::config::CheckAgainstPlant(d, 6, outputs, disturbances);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "rig.reference");
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_NE(std::string(e.what()).find("expected 2 values, one per output of trms (az, el), got 3"), std::string::npos) << e.what();
+  }
+  const Deployment bad_channel = ParseDeployment(std::string(kMinimal) + "[sim.sensors.pitch]\nnoise_std = 0.1\n", "test.toml");
+  try {
+    rotorlab::config::CheckAgainstPlant(bad_channel, 6, outputs, disturbances);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "sim.sensors.pitch");
+    EXPECT_EQ(e.line(), 7);
+  }
+}
+
+TEST(Deployment, SimulatorSections) {
+  const Deployment d = ParseDeployment(std::string(kMinimal) + R"([sim]
+seed = 42
+actuator_delay_ms = 2
+[sim.sensors.el]
+noise_std = 0.01
+quantum = 0.0015
+[sim.sensors.az]
+rate_hz = 15
+delay_ms = 3
+[[sim.disturbances]]
+input = "el_torque_nm"
+start_s = 27
+duration_s = 0.2
+value = 0.05
+[[sim.faults]]
+kind = "out_of_range"
+channel = "el"
+start_s = 5
+value = 9
+[[sim.faults]]
+kind = "intermittent"
+probability = 0.25
+)", "test.toml");
+  EXPECT_EQ(d.sim.seed, 42u);
+  EXPECT_EQ(d.sim.actuator_delay_ms, 2.0);
+  ASSERT_EQ(d.sim.sensors.size(), 2u);
+  EXPECT_EQ(d.sim.sensors[0].name, "az");  // tables come sorted by name
+  EXPECT_EQ(d.sim.sensors[0].rate_hz, 15.0);
+  EXPECT_EQ(d.sim.sensors[0].delay_ms, 3.0);
+  EXPECT_EQ(d.sim.sensors[1].name, "el");
+  EXPECT_EQ(d.sim.sensors[1].quantum, 0.0015);
+  ASSERT_EQ(d.sim.disturbances.size(), 1u);
+  EXPECT_EQ(d.sim.disturbances[0].line, 16);
+  EXPECT_EQ(d.sim.disturbances[0].value, 0.05);
+  ASSERT_EQ(d.sim.faults.size(), 2u);
+  EXPECT_EQ(d.sim.faults[0].kind, "out_of_range");
+  EXPECT_EQ(d.sim.faults[1].probability, 0.25);
+  EXPECT_TRUE(d.sim.faults[1].channel.empty());
+  // An out_of_range fault needs its value; an unknown fault kind lists the known ones.
+  auto e = ErrorOf(std::string(kMinimal) + "[[sim.faults]]\nkind = \"out_of_range\"\nchannel = \"el\"\n");
+  EXPECT_EQ(e.key(), "sim.faults[0].value");
+  e = ErrorOf(std::string(kMinimal) + "[[sim.faults]]\nkind = \"melted\"\n");
+  EXPECT_NE(std::string(e.what()).find("\"stuck\""), std::string::npos) << e.what();
+}
+
+TEST(Deployment, PlantTableKeepsOptionsNominalAndScale) {
+  const Deployment d = ParseDeployment(std::string(kMinimal) + R"([trms]
+model = "TA"
+[trms.nominal]
+k_v = 0.01
+[trms.scale]
+E = 1.1
+)", "test.toml");
+  ASSERT_EQ(d.plant.options.size(), 1u);
+  EXPECT_EQ(d.plant.options[0].key, "model");
+  EXPECT_EQ(d.plant.options[0].line, 8);
+  ASSERT_EQ(d.plant.nominal.size(), 1u);
+  EXPECT_EQ(d.plant.nominal[0].line, 10);
+  ASSERT_EQ(d.plant.scale.size(), 1u);
+  const auto converted = rotorlab::config::PlantSettingError(d, rotorlab::SettingError("nominal.k_v", 10, "bad"));
+  EXPECT_EQ(converted.key(), "trms.nominal.k_v");
+  EXPECT_EQ(std::string(converted.what()), "test.toml:10: key 'trms.nominal.k_v': bad");
+  // Another plant's table is refused.
+  const auto e = ErrorOf(std::string(kMinimal) + "[ce150]\ngyro_sign = -1\n");
+  EXPECT_EQ(e.key(), "ce150");
+}
+
+TEST(Deployment, LockstepNeedsBothSidesAndOneRate) {
+  auto e = ErrorOf(std::string(kMinimal) + "[executive]\ntiming = \"lockstep\"\n");
+  EXPECT_EQ(e.key(), "sim.mode");
+  e = ErrorOf(std::string(kMinimal) + "[executive]\ntiming = \"lockstep\"\n[sim]\nmode = \"lockstep\"\nrate_hz = 500\n");
+  EXPECT_EQ(e.key(), "sim.rate_hz");
+  const Deployment d = ParseDeployment(std::string(kMinimal) + "[executive]\ntiming = \"lockstep\"\n[sim]\nmode = \"lockstep\"\n", "test.toml");
+  EXPECT_EQ(d.sim.mode, "lockstep");
 }
 
 TEST(Deployment, ChoiceListedWhenStringNotAllowed) {

@@ -4,18 +4,19 @@
 // docs/configuration.md. Not realtime-safe: configuration time only.
 
 #include <cstdint>
+#include <span>
+#include <string_view>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "rotorlab/common/setting.hpp"
+#include "rotorlab/config/error.hpp"
+
 namespace rotorlab::config {
 
 /// A controller parameter as written in [controllers.NAME.params]; interpreted by the plugin.
-struct Param {
-  std::string key;
-  std::variant<double, bool, std::string, std::vector<double>> value;
-  int line = 0;
-};
+using Param = Setting;
 
 struct ControllerConfig {
   std::string name;    ///< the table name in [controllers.NAME]
@@ -26,14 +27,15 @@ struct ControllerConfig {
 
 struct RigConfig {
   std::string name;               ///< iceoryx instance and DDS key; [a-z0-9_-]
-  std::string plant = "trms";
-  std::vector<double> reference;  ///< initial setpoint, one per output [rad]
+  std::string plant = "trms";     ///< trms | ce150 | quadrotor; its options are in the table of that name
+  std::vector<double> reference;  ///< initial setpoint, one per output (empty: zeros) [output units]
   std::string controller;         ///< active at start; one of [controllers.*]
+  int line = 0, reference_line = 0;
 };
 
 struct ExecutiveConfig {
   double rate_hz = 1000.0;
-  std::string timing = "timer";
+  std::string timing = "timer";    ///< timer | sensor | lockstep (design.md §1)
   std::string plugin_dir;          ///< empty: <dir of rotorlabd>/../lib/rotorlab/plugins
   double sensor_timeout_ms = 50.0; ///< no fresh sample for this long → safe output
 };
@@ -45,17 +47,50 @@ struct RtConfig {
   bool allow_non_rt = false;  ///< start even if SCHED_FIFO is refused
 };
 
+/// One measured channel of the simulator ([sim.sensors.NAME], NAME an output of the plant).
+struct SensorChannelConfig {
+  std::string name;
+  double noise_std = 0.0;  ///< white Gaussian noise σ [output unit]
+  double quantum = 0.0;    ///< encoder resolution [output unit]; 0 = none
+  double rate_hz = 0.0;    ///< update rate, held between updates (the quadrotor's 15 Hz sonar); 0 = every sample
+  double delay_ms = 0.0;   ///< transport delay of this channel [ms]
+  int line = 0;
+};
+
+/// A scheduled disturbance ([[sim.disturbances]]): an external torque pulse or step.
+struct DisturbanceConfig {
+  std::string input;       ///< one of the plant's disturbance inputs, e.g. "el_torque_nm"
+  double start_s = 0.0;    ///< simulated time [s]
+  double duration_s = 0.0; ///< 0 = a step that stays
+  double value = 0.0;      ///< [unit of the input]
+  int line = 0;
+};
+
+/// An injected sensor fault ([[sim.faults]]), for the reliability tests.
+struct SensorFaultConfig {
+  std::string kind;         ///< off | stuck | nan | out_of_range | delayed | intermittent
+  std::string channel;      ///< an output of the plant; not used by intermittent (whole samples are lost)
+  double start_s = 0.0;
+  double duration_s = 0.0;  ///< 0 = until the end
+  double value = 0.0;       ///< out_of_range: the value read
+  double delay_ms = 0.0;    ///< delayed: how old the channel's value is
+  double probability = 0.5; ///< intermittent: chance that a sample is lost
+  int line = 0;
+};
+
 struct SimConfig {
+  std::string mode = "realtime";         ///< realtime (own clock) | lockstep (one period per command)
   double rate_hz = 1000.0;               ///< sensor publication rate [Hz]
   double step_s = 0.001;                 ///< RK4 step [s]
   std::vector<double> initial_state;     ///< plant state at start; empty = the plant's rest
+  int initial_state_line = 0;
   double command_timeout_ms = 100.0;     ///< no command for this long → the rig's safe output
-};
-
-struct TrmsConfig {
-  bool clamp_speeds = true;
-  bool printed_main_polynomial = false;
-  double input_limit = 1.0;
+  uint64_t seed = 1;                     ///< seeds noise and intermittent faults: same seed, same run
+  double actuator_delay_ms = 0.0;        ///< transport delay of commands [ms]
+  std::vector<SensorChannelConfig> sensors;
+  std::vector<DisturbanceConfig> disturbances;
+  std::vector<SensorFaultConfig> faults;
+  int line = 0;
 };
 
 struct TelemetryConfig {
@@ -75,13 +110,20 @@ struct Deployment {
   ExecutiveConfig executive;
   RtConfig rt;
   SimConfig sim;
-  TrmsConfig trms;
+  PlantSettings plant;  ///< the [<rig.plant>] table: options, [.nominal] and [.scale]
   TelemetryConfig telemetry;
   DdsConfig dds;
   std::vector<ControllerConfig> controllers;
 
   [[nodiscard]] const ControllerConfig* FindController(const std::string& name) const noexcept;
 };
+
+/// Checks what only the plant knows: reference and initial_state lengths, sensor channel and
+/// disturbance names. @throws ConfigError.
+void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const std::string_view> outputs,
+                       std::span<const std::string_view> disturbances);
+/// A plant's SettingError as a ConfigError naming the file and the full key ("trms.nominal.k_v").
+ConfigError PlantSettingError(const Deployment& d, const SettingError& e);
 
 /// Read and validate a deployment file. @throws ConfigError naming file, line, key and expectation.
 Deployment LoadDeployment(const std::string& path);
