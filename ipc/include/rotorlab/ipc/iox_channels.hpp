@@ -8,7 +8,11 @@
 
 #include <iceoryx_posh/popo/publisher.hpp>
 #include <iceoryx_posh/popo/subscriber.hpp>
+#include <iceoryx_posh/popo/wait_set.hpp>
 
+#include <optional>
+
+#include <stdexcept>
 #include <string>
 
 #include "rotorlab/ipc/messages.hpp"
@@ -69,6 +73,22 @@ class IoxSubscriber {
     return got;
   }
 
+  /// Not realtime-safe: attaches a WaitSet (a condition variable in RouDi's shared memory) so that
+  /// WaitForData can block. Call once at configuration.
+  void EnableWaiting() {
+    waitset_.emplace();
+    if (waitset_->attachState(subscriber_, iox::popo::SubscriberState::HAS_DATA).has_error()) {
+      throw std::runtime_error("iceoryx: cannot attach a subscriber to a WaitSet (RouDi out of condition variables?)");
+    }
+  }
+
+  /// Realtime-safe (a futex wait). Blocks until a value is queued or timeout_ns passes; true if
+  /// data is there. Requires EnableWaiting().
+  bool WaitForData(int64_t timeout_ns) noexcept {
+    const auto ready = waitset_->timedWait(iox::units::Duration::fromNanoseconds(static_cast<uint64_t>(timeout_ns)));
+    return !ready.empty();
+  }
+
  private:
   static iox::popo::SubscriberOptions Options() {
     iox::popo::SubscriberOptions o;
@@ -78,6 +98,7 @@ class IoxSubscriber {
     return o;
   }
   iox::popo::Subscriber<T> subscriber_;
+  std::optional<iox::popo::WaitSet<>> waitset_;  // declared after subscriber_: detaches first
 };
 
 }  // namespace rotorlab::ipc

@@ -1,0 +1,51 @@
+#pragma once
+// rotorlab-sim --log FILE: one CSV row per sample period with the simulated time, the sample's
+// sequence number, whether it was lost, the published outputs, the applied inputs, the
+// disturbances and the plant state, numbers with 17 significant digits (a double round-trips, so
+// two lockstep runs compare byte for byte). Columns: docs/simulator.md. Not realtime-safe (stdio,
+// buffered); the simulator is a driver process, not the RT executive.
+
+#include <cstdio>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "simulator.hpp"
+
+namespace rotorlab::sim {
+
+class SimLog {
+ public:
+  SimLog() = default;
+  /// @throws std::runtime_error if the file cannot be created.
+  SimLog(const std::string& path, const plants::Plant& plant) : file_(std::fopen(path.c_str(), "w")) {
+    if (file_ == nullptr) throw std::runtime_error("cannot create the log file " + path);
+    std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
+    std::fputs("t_s,seq,lost", file_);
+    for (auto n : plant.output_names()) std::fprintf(file_, ",y_%.*s", static_cast<int>(n.size()), n.data());
+    for (auto n : plant.input_names()) std::fprintf(file_, ",u_%.*s", static_cast<int>(n.size()), n.data());
+    for (auto n : plant.disturbance_names()) std::fprintf(file_, ",d_%.*s", static_cast<int>(n.size()), n.data());
+    for (auto n : plant.state_names()) std::fprintf(file_, ",x_%.*s", static_cast<int>(n.size()), n.data());
+    std::fputc('\n', file_);
+  }
+  SimLog(const SimLog&) = delete;
+  SimLog& operator=(const SimLog&) = delete;
+  ~SimLog() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+
+  void Row(const Simulator& sim, uint64_t seq, bool lost, std::span<const double> y) {
+    if (file_ == nullptr) return;
+    std::fprintf(file_, "%.17g,%llu,%d", sim.time_s(), static_cast<unsigned long long>(seq), lost ? 1 : 0);
+    for (double v : y) std::fprintf(file_, ",%.17g", v);
+    for (double v : sim.applied_input()) std::fprintf(file_, ",%.17g", v);
+    for (double v : sim.disturbance()) std::fprintf(file_, ",%.17g", v);
+    for (double v : sim.state()) std::fprintf(file_, ",%.17g", v);
+    std::fputc('\n', file_);
+  }
+
+ private:
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace rotorlab::sim
