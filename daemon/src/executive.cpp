@@ -21,7 +21,12 @@ void StoreMax(std::atomic<int64_t>& slot, int64_t value) noexcept {
 }  // namespace
 
 Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
-  plant_ = plants::MakePlant(config_.rig.plant, {.trms = {config_.trms.clamp_speeds, config_.trms.printed_main_polynomial, config_.trms.input_limit}});
+  try {
+    plant_ = plants::MakePlant(config_.rig.plant, config_.plant);
+  } catch (const SettingError& e) {
+    throw config::PlantSettingError(config_, e);
+  }
+  config::CheckAgainstPlant(config_, plant_->num_states(), plant_->output_names(), plant_->disturbance_names());
   rig_.rig_name = config_.rig.name;
   rig_.plant = config_.rig.plant;
   rig_.n_y = static_cast<uint32_t>(plant_->num_outputs());
@@ -34,7 +39,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   }
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);
-  std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);
+  std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros
 
   std::string plugin_dir = options_.plugin_dir;
   if (plugin_dir.empty()) plugin_dir = config_.executive.plugin_dir;
@@ -46,6 +51,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
 
   ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
   sensor_sub_ = std::make_unique<ipc::IoxSubscriber<ipc::SensorSample>>(config_.rig.name, "SensorSample");
+  if (config_.executive.timing != "timer") sensor_sub_->EnableWaiting();
   command_pub_ = std::make_unique<ipc::IoxPublisher<ipc::ActuatorCommand>>(config_.rig.name, "ActuatorCommand");
 
   const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;
@@ -114,6 +120,11 @@ void Executive::RtLoop() noexcept {
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / config_.executive.rate_hz));
   const auto stale_after_ns = static_cast<int64_t>(config_.executive.sensor_timeout_ms * 1e6);
   const uint32_t n_y = rig_.n_y, n_u = rig_.n_u, n_r = rig_.n_r;
+  // Timing modes (design.md §1): timer = own absolute deadlines; sensor = a cycle per arriving
+  // sample (or per timeout, which is a missed sample); lockstep = a cycle per sample and nothing
+  // else, on the simulator's time, so that a run is reproducible.
+  const bool timer_mode = config_.executive.timing == "timer";
+  const bool lockstep = config_.executive.timing == "lockstep";
   rt::PeriodicTimer timer(period_ns);
   ipc::SensorSample sample;
   uint64_t last_seq = 0;
@@ -122,10 +133,22 @@ void Executive::RtLoop() noexcept {
   bool active = false;
   int64_t prev_wake_ns = 0;
   uint64_t cycle = 0;
+  uint64_t missed_samples = 0;
   timer.Start();
 
   while (!stop_.load(std::memory_order_relaxed)) {
-    const rt::WakeInfo wake = timer.Wait();
+    rt::WakeInfo wake{};
+    if (timer_mode) {
+      wake = timer.Wait();
+    } else {
+      const bool arrived = sensor_sub_->WaitForData(lockstep ? 50'000'000 : stale_after_ns);
+      if (!arrived) {
+        if (lockstep) continue;  // time stands still until the simulator publishes
+        ++missed_samples;        // sensor mode: no sample within the timeout
+        stats_.missed.store(missed_samples, std::memory_order_relaxed);
+      }
+      wake.woke_ns = MonotonicNowNs();
+    }
     ++cycle;
     // 1. The newest sample; fresh only if its sequence number advanced (a still rig repeats values).
     if (sensor_sub_->TakeNewest(sample) && sample.seq != last_seq && sample.n >= n_y) {
@@ -133,8 +156,12 @@ void Executive::RtLoop() noexcept {
       last_fresh_ns = wake.woke_ns;
       have_sample = true;
       stats_.sensor_samples.store(stats_.sensor_samples.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    } else if (lockstep) {
+      continue;  // nothing new (a repeated wake-up): no cycle, no command
     }
-    const bool stale = !have_sample || wake.woke_ns - last_fresh_ns > stale_after_ns;
+    // In lockstep the loop runs on the simulator's clock: the sample's time, the nominal period.
+    const int64_t t_ns = lockstep ? sample.t_sample_ns : wake.woke_ns - start_ns_;
+    const bool stale = !have_sample || (!lockstep && wake.woke_ns - last_fresh_ns > stale_after_ns);
     bool finite_y = true;
     for (uint32_t i = 0; i < n_y; ++i) finite_y = finite_y && std::isfinite(sample.y[i]);
 
@@ -152,9 +179,9 @@ void Executive::RtLoop() noexcept {
         active = controller_->Activate(seed) == RL_OK;
       }
       const double nominal_s = 1e-9 * static_cast<double>(period_ns);
-      const double measured_s = prev_wake_ns > 0 ? 1e-9 * static_cast<double>(wake.woke_ns - prev_wake_ns) : nominal_s;
+      const double measured_s = prev_wake_ns > 0 && !lockstep ? 1e-9 * static_cast<double>(wake.woke_ns - prev_wake_ns) : nominal_s;
       // dt clamped before the math (style.md habit 11): a late wake-up must not kick the integrators.
-      const rl_update_in in{cycle, NsToSeconds(wake.woke_ns - start_ns_), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s),
+      const rl_update_in in{cycle, NsToSeconds(t_ns), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s),
                             sample.y, reference_};
       rl_update_out out{u};
       const rl_status st = active ? controller_->Update(in, out) : RL_ERR_INTERNAL;
@@ -176,7 +203,7 @@ void Executive::RtLoop() noexcept {
     // 5. Telemetry record (drop and count when the ring is full).
     TelemetryRecord rec;
     rec.cycle = cycle;
-    rec.t_ns = wake.woke_ns - start_ns_;
+    rec.t_ns = t_ns;
     rec.n_y = static_cast<uint8_t>(n_y);
     rec.n_r = static_cast<uint8_t>(n_r);
     rec.n_u = static_cast<uint8_t>(n_u);
@@ -192,7 +219,7 @@ void Executive::RtLoop() noexcept {
     StoreMax(stats_.cycle_time_max_ns, end_ns - wake.woke_ns);
     stats_.cycle.store(cycle, std::memory_order_relaxed);
     stats_.overruns.store(timer.overruns(), std::memory_order_relaxed);
-    stats_.missed.store(timer.missed_boundaries(), std::memory_order_relaxed);
+    if (timer_mode) stats_.missed.store(timer.missed_boundaries(), std::memory_order_relaxed);
     stats_.safety.store(static_cast<uint8_t>(safety), std::memory_order_relaxed);
     prev_wake_ns = wake.woke_ns;
   }
