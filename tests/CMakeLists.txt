@@ -22,3 +22,4 @@ function(rotorlab_integration_test name)
 endfunction()
 
 rotorlab_integration_test(integration_walking_skeleton SOURCES integration/walking_skeleton_test.cpp DEPS rotorlab::ipc rotorlab::config)
+rotorlab_integration_test(integration_lockstep SOURCES integration/lockstep_test.cpp)
