@@ -1,5 +1,6 @@
-add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp)
+add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp)
 target_include_directories(rotorlab PRIVATE src)
-target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::common CLI11::CLI11)
+# plants/ for `rotorlab plant` (issue 3), beyond design.md §2's ipc/config/common for tools/.
+target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::plants rotorlab::common CLI11::CLI11)
 rotorlab_target_defaults(rotorlab)
 install(TARGETS rotorlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

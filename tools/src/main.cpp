@@ -1,4 +1,4 @@
-// rotorlab: the command-line DDS client of rotorlabd. See docs/cli.md.
+// rotorlab: the command-line DDS client of rotorlabd, and the plant model tools. See docs/cli.md.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -30,13 +30,42 @@ int main(int argc, char** argv) {
   add_connect(status);
   status->add_flag("--json", status_json, "print as JSON");
 
+  // Model tools: no rig, no DDS.
+  rotorlab::tools::PlantOptions plant;
+  auto* plant_cmd = app.add_subcommand("plant", "the plant models: info, linearize, trim");
+  plant_cmd->require_subcommand(1);
+  auto add_plant = [&plant](CLI::App* sub) {
+    sub->add_option("plant", plant.plant, "trms | ce150 | quadrotor")->required();
+    sub->add_option("-c,--config", plant.config_path, "take the plant table (options, nominal, scale) from this deployment");
+    sub->add_option("--set", plant.sets, "option key=value (e.g. model=TA), or nominal.NAME=value / scale.NAME=factor; repeatable");
+    sub->add_flag("--json", plant.json, "print as JSON");
+  };
+  auto* plant_info = plant_cmd->add_subcommand("info", "states, inputs, outputs, limits and parameter values");
+  add_plant(plant_info);
+  std::vector<double> lin_x, lin_u;
+  auto* plant_lin = plant_cmd->add_subcommand("linearize", "A, B, C, D at (x, u) by central differences");
+  add_plant(plant_lin);
+  plant_lin->add_option("--x", lin_x, "state, comma-separated (default: zeros)")->delimiter(',');
+  plant_lin->add_option("--u", lin_u, "input, comma-separated (default: zeros)")->delimiter(',');
+  std::optional<double> trim_elevation, trim_altitude;
+  auto* plant_trim = plant_cmd->add_subcommand("trim", "an equilibrium (x*, u*): TRMS hover, CE-150 eq. 2.14, quadrotor hover");
+  add_plant(plant_trim);
+  plant_trim->add_option("--elevation", trim_elevation, "elevation [rad] (trms, ce150)");
+  plant_trim->add_option("--altitude", trim_altitude, "altitude [m] (quadrotor)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (mon->parsed()) return rotorlab::tools::RunMonitor(connect, monitor);
     if (status->parsed()) return rotorlab::tools::RunStatus(connect, status_json);
+    if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
+    if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
+    if (plant_trim->parsed()) return rotorlab::tools::RunPlantTrim(plant, trim_elevation, trim_altitude);
   } catch (const rotorlab::config::ConfigError& e) {
     std::fprintf(stderr, "rotorlab: configuration refused: %s\n", e.what());
     return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "rotorlab: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rotorlab: %s\n", e.what());
     return 1;
