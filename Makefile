@@ -1,11 +1,12 @@
 # rotorlab: the two commands a newcomer needs.
 #   make demo   installs the dependencies, builds, runs the simulated TRMS under rotorlabd with a live monitor
 #   make test   installs the dependencies, builds, runs the whole test suite with ctest
+#   make bench  the benchmarks (bench/), each a ratio against a reference from the same run
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test clean
+.PHONY: all deps build demo test bench clean
 
 all: build
 
@@ -23,6 +24,11 @@ demo: build
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# Benchmarks print ratios against references measured in the same run (docs/performance.md).
+bench: build
+	$(BUILD)/bench/bench_plant_step
+	bench/lockstep.sh $(BUILD) 60
 
 clean:
 	rm -rf $(BUILD)

@@ -1,1 +1,11 @@
-# Benchmarks come with their issues (executive latency vs cyclictest, plugin update times, ...).
+# Benchmarks (bench/, docs/performance.md): each figure is a ratio against a reference run on the
+# same machine in the same run. `make bench` runs them; ctest does not (tests never time).
+add_executable(bench_plant_step plant_step.cpp)
+target_link_libraries(bench_plant_step PRIVATE rotorlab::plants benchmark::benchmark)
+rotorlab_target_defaults(bench_plant_step)
+set_target_properties(bench_plant_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+add_executable(rotorlab-bench-pingpong iox_pingpong.cpp)
+target_link_libraries(rotorlab-bench-pingpong PRIVATE rotorlab::ipc rotorlab::rt rotorlab::common CLI11::CLI11)
+rotorlab_target_defaults(rotorlab-bench-pingpong)
+set_target_properties(rotorlab-bench-pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

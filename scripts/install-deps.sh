@@ -11,7 +11,8 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev
   libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  procps
+  procps python3 bc
+  rt-tests
 )
 
 sudo_cmd=()
