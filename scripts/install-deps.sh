@@ -11,7 +11,7 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev
   libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  procps python3 bc
+  procps python3
   rt-tests
 )
 

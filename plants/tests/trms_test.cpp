@@ -214,6 +214,19 @@ TEST(TrmsTB, OpenLoopBehaviour) {
   }
   EXPECT_GT(az_10s, 1.0);
   EXPECT_GT(y[kAz], 3.0 * az_10s);  // still growing: no restoring torque on the azimuth
+
+  // An open-loop elevation "step": the trim input of the printed ω_m for 0.2 rad, applied to the
+  // corrected model. The beam settles, but at an offset: without feedback nothing corrects it.
+  TbParams printed;
+  printed.printed_main_polynomial = true;
+  const double u_printed = MainTrimInput(0.2, printed).value();
+  std::array<double, kNumStates> z{};
+  z[kEl] = RestElevation({});
+  const std::array<double, kNumInputs> step{u_printed, 0.0};
+  for (int k = 0; k < 240000; ++k) rotorlab::control::Rk4Step(f, std::span<double>(z), step, 1e-3);  // ζ is small: 240 s
+  EXPECT_LT(std::abs(z[kElRate]), 1e-3);
+  EXPECT_GT(z[kEl] - 0.2, 0.03) << z[kEl];  // the corrected fit gives more thrust: it settles higher,
+  EXPECT_NEAR(MainTrimInput(z[kEl], {}).value(), u_printed, 1e-4);  // where the corrected trim map says
 }
 
 // RK4 converges at fourth order: halving the step shrinks the error of a 5 s open-loop run about

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -27,11 +28,12 @@ struct LockstepRun {
   double wall_s;
 };
 
-LockstepRun RunOnce(const std::string& dir, const std::string& config, const std::string& tag, const std::string& seed) {
+LockstepRun RunOnce(const std::string& dir, const std::string& config, const std::string& tag, const std::string& seed,
+                    double duration_s = kDurationS) {
   const std::string log = dir + "/" + tag + ".csv";
   ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/" + tag + "-daemon.out", dir + "/" + tag + "-daemon.err");
   const auto t0 = std::chrono::steady_clock::now();
-  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config, "--duration", std::to_string(kDurationS), "--seed", seed, "--log", log},
+  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config, "--duration", std::to_string(duration_s), "--seed", seed, "--log", log},
                    dir + "/" + tag + "-sim.out", dir + "/" + tag + "-sim.err");
   const auto sim_rc = sim.WaitFor(180.0);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -43,6 +45,20 @@ LockstepRun RunOnce(const std::string& dir, const std::string& config, const std
   std::ostringstream text;
   text << in.rdbuf();
   return {text.str(), sim.Stdout(), wall_s};
+}
+
+std::vector<std::vector<double>> Rows(const std::string& csv) {
+  std::vector<std::vector<double>> rows;
+  std::stringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);  // header
+  while (std::getline(lines, line)) {
+    std::vector<double> fields;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) fields.push_back(cell == "nan" || cell == "-nan" ? NAN : std::stod(cell));
+    rows.push_back(std::move(fields));
+  }
+  return rows;
 }
 
 }  // namespace
@@ -76,4 +92,41 @@ TEST(Lockstep, SameSeedGivesIdenticalLogsAndAnotherSeedDoesNot) {
 
   std::printf("lockstep: %.0f s of TRMS time at 1 kHz in %.2f / %.2f / %.2f s wall = %.1fx real time (mean)\n", kDurationS, first.wall_s,
               second.wall_s, other.wall_s, 3 * kDurationS / (first.wall_s + second.wall_s + other.wall_s));
+}
+
+// Sensor faults from the simulator reach the daemon's checks: a NaN elevation reading makes it
+// command the safe output in the very next period (sensor_invalid), and it takes the rig back,
+// bumplessly, once the readings are finite again. Lost samples (intermittent) get no answer; the
+// drive holds the last command and the run goes on.
+TEST(Lockstep, SensorFaultsReachTheDaemon) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("lockstep-fault");
+  const std::string rig = "it-lockstep-fault-" + std::to_string(getpid());
+  const std::string config = rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-lockstep.toml", dir + "/rig.toml",
+                                                             {{"name = \"trms-lockstep\"", "name = \"" + rig + "\""},
+                                                              {"domain = 0", "domain = " + std::to_string(kDomain + 1)}});
+  // [[sim.faults]] headers name their full path, so they may follow the controller tables.
+  std::ofstream(config, std::ios::app) << "\n[[sim.faults]]\nkind = \"nan\"\nchannel = \"el\"\nstart_s = 5.0\nduration_s = 0.5\n"
+                                          "\n[[sim.faults]]\nkind = \"intermittent\"\nstart_s = 8.0\nduration_s = 1.0\nprobability = 0.3\n";
+  const LockstepRun run = RunOnce(dir, config, "fault", "3", 12.0);
+  const auto rows = Rows(run.log);
+  ASSERT_EQ(rows.size(), 12001u) << run.summary;
+  // Columns: t, seq, lost, y_az, y_el, u_main, u_tail, ...
+  int first_nan = -1, first_safe = -1, resumed = -1, lost = 0;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    if (first_nan < 0 && std::isnan(r[4])) first_nan = static_cast<int>(k);
+    if (first_nan >= 0 && first_safe < 0 && r[5] == 0.0 && r[6] == 0.0) first_safe = static_cast<int>(k);
+    if (first_safe >= 0 && resumed < 0 && !std::isnan(r[4]) && r[5] != 0.0) resumed = static_cast<int>(k);
+    lost += r[2] != 0.0;
+  }
+  ASSERT_GE(first_nan, 0);
+  EXPECT_EQ(first_nan, 5000);
+  EXPECT_EQ(first_safe, first_nan + 1) << "the safe output must be applied in the period after the bad sample";
+  for (int k = first_safe; k < 5500; ++k) EXPECT_EQ(rows[k][5], 0.0) << "period " << k;  // safe for the whole fault
+  EXPECT_GE(resumed, 5500);
+  EXPECT_LE(resumed, 5502);
+  EXPECT_GT(lost, 150);  // ≈ 300 of 1000 samples lost while intermittent
+  EXPECT_LT(lost, 450);
+  EXPECT_NE(run.summary.find("\"lost_samples\":" + std::to_string(lost)), std::string::npos) << run.summary;
+  std::printf("NaN at period %d -> safe output applied at %d, controller back at %d; %d samples lost\n", first_nan, first_safe, resumed, lost);
 }
