@@ -5,7 +5,7 @@
 #include <limits>
 #include <numbers>
 
-#include "odd_quadratic.hpp"
+#include "model_terms.hpp"
 
 namespace rotorlab::plants::ce150 {
 
@@ -28,11 +28,10 @@ std::vector<NumberRef> ParameterRefs(Ce150Params& p) {
 
 void DerivativeCE150(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                      const Ce150Params& p, Evaluation mode) noexcept {
-  const double limit = mode.saturate_inputs ? p.input_limit_mu : std::numeric_limits<double>::infinity();
-  const double u_main = std::clamp(u[kMain], -limit, limit);
-  const double u_tail = std::clamp(u[kTail], -limit, limit);
-  const double el_torque = d.size() > 0 ? d[0] : 0.0;
-  const double az_torque = d.size() > 1 ? d[1] : 0.0;
+  const double u_main = detail::Saturate(u[kMain], p.input_limit_mu, mode);
+  const double u_tail = detail::Saturate(u[kTail], p.input_limit_mu, mode);
+  const double el_torque = detail::DisturbanceOrZero(d, 0);
+  const double az_torque = detail::DisturbanceOrZero(d, 1);
   const double el = x[kEl];
   const double w_main = x[kMainSpeed];
   const double w_tail = x[kTailSpeed];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "model_terms.hpp"
+
 namespace rotorlab::plants::quadrotor {
 
 std::vector<NumberRef> ParameterRefs(QuadParams& p) {
@@ -67,9 +69,9 @@ void DerivativeQuad(std::span<const double> x, std::span<const double> u, std::s
     // Unilateral contact: the floor pushes, never pulls.
     xdot[kZRate] += std::max(0.0, -p.ground_stiffness_npm * x[kZ] - p.ground_damping_nspm * x[kZRate]) / p.mass_kg;
   }
-  const double roll_torque = d.size() > 0 ? d[0] : 0.0;
-  const double pitch_torque = d.size() > 1 ? d[1] : 0.0;
-  const double yaw_torque = d.size() > 2 ? d[2] : 0.0;
+  const double roll_torque = detail::DisturbanceOrZero(d, 0);
+  const double pitch_torque = detail::DisturbanceOrZero(d, 1);
+  const double yaw_torque = detail::DisturbanceOrZero(d, 2);
   xdot[kRollRate] = ((p.iy_kgm2 - p.iz_kgm2) / p.ix_kgm2) * pitch_rate * yaw_rate -
                     (p.rotor_inertia_kgm2 / p.ix_kgm2) * pitch_rate * net_rotor_speed + (p.arm_m * wr.roll_n + roll_torque) / p.ix_kgm2;
   xdot[kPitchRate] = ((p.iz_kgm2 - p.ix_kgm2) / p.iy_kgm2) * roll_rate * yaw_rate +

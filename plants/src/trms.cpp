@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "model_terms.hpp"
+
 namespace rotorlab::plants::trms {
 namespace {
 
@@ -86,11 +88,10 @@ std::vector<NumberRef> ParameterRefs(TbParams& p) {
 
 void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                   const TbParams& p, Evaluation mode) noexcept {
-  const double limit = mode.saturate_inputs ? p.input_limit : std::numeric_limits<double>::infinity();
-  const double u_main = std::clamp(u[kMain], -limit, limit);
-  const double u_tail = std::clamp(u[kTail], -limit, limit);
-  const double az_torque = d.size() > kAzTorque ? d[kAzTorque] : 0.0;
-  const double el_torque = d.size() > kElTorque ? d[kElTorque] : 0.0;
+  const double u_main = detail::Saturate(u[kMain], p.input_limit, mode);
+  const double u_tail = detail::Saturate(u[kTail], p.input_limit, mode);
+  const double az_torque = detail::DisturbanceOrZero(d, kAzTorque);
+  const double el_torque = detail::DisturbanceOrZero(d, kElTorque);
   const double el = x[kEl];
   const double az_rate = x[kAzRate];
   const double el_rate = x[kElRate];

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "odd_quadratic.hpp"
+#include "model_terms.hpp"
 
 namespace rotorlab::plants::trms_ta {
 
@@ -22,11 +22,10 @@ std::vector<NumberRef> ParameterRefs(TaParams& p) {
 
 void DerivativeTA(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                   const TaParams& p, Evaluation mode) noexcept {
-  const double limit = mode.saturate_inputs ? p.input_limit_v : std::numeric_limits<double>::infinity();
-  const double u_main = std::clamp(u[kMain], -limit, limit);
-  const double u_tail = std::clamp(u[kTail], -limit, limit);
-  const double az_torque = d.size() > 0 ? d[0] : 0.0;
-  const double el_torque = d.size() > 1 ? d[1] : 0.0;
+  const double u_main = detail::Saturate(u[kMain], p.input_limit_v, mode);
+  const double u_tail = detail::Saturate(u[kTail], p.input_limit_v, mode);
+  const double az_torque = detail::DisturbanceOrZero(d, 0);
+  const double el_torque = detail::DisturbanceOrZero(d, 1);
   const double el = x[kEl];
   const double az_rate = x[kAzRate];
   const double el_rate = x[kElRate];

@@ -52,7 +52,7 @@ struct Ce150Trim {
 };
 Ce150Trim TrimCE150(double elevation_rad, const Ce150Params& p) noexcept;
 
-class Ce150 final : public Plant {
+class Ce150 final : public NamedPlant<Ce150> {
  public:
   explicit Ce150(const Ce150Params& params = {}) noexcept : params_(params) {}
 
@@ -60,10 +60,6 @@ class Ce150 final : public Plant {
   [[nodiscard]] std::string_view description() const noexcept override {
     return "Humusoft CE-150 helicopter (thesis 2.1-2.16, model-spec 2)";
   }
-  [[nodiscard]] std::span<const std::string_view> state_names() const noexcept override { return kStateNames; }
-  [[nodiscard]] std::span<const std::string_view> input_names() const noexcept override { return kInputNames; }
-  [[nodiscard]] std::span<const std::string_view> output_names() const noexcept override { return kOutputNames; }
-  [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept override { return kDisturbanceNames; }
   [[nodiscard]] std::string_view input_unit() const noexcept override { return "MU"; }
   void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                 Evaluation mode) const noexcept override {

@@ -73,4 +73,15 @@ class Plant {
   virtual Status<TrimError> Trim(double coordinate, std::span<double> x, std::span<double> u) const noexcept = 0;
 };
 
+/// The name accessors of a plant whose class declares them as static constexpr arrays
+/// kStateNames, kInputNames, kOutputNames and kDisturbanceNames.
+template <typename Model>
+class NamedPlant : public Plant {
+ public:
+  [[nodiscard]] std::span<const std::string_view> state_names() const noexcept final { return Model::kStateNames; }
+  [[nodiscard]] std::span<const std::string_view> input_names() const noexcept final { return Model::kInputNames; }
+  [[nodiscard]] std::span<const std::string_view> output_names() const noexcept final { return Model::kOutputNames; }
+  [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept final { return Model::kDisturbanceNames; }
+};
+
 }  // namespace rotorlab::plants

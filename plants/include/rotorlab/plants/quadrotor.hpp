@@ -61,7 +61,7 @@ double HoverSpeed(const QuadParams& p) noexcept;
 void DerivativeQuad(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                     const QuadParams& p, Evaluation mode = kSimulation) noexcept;
 
-class Quadrotor final : public Plant {
+class Quadrotor final : public NamedPlant<Quadrotor> {
  public:
   explicit Quadrotor(const QuadParams& params = {}) noexcept : params_(params) {}
 
@@ -69,10 +69,6 @@ class Quadrotor final : public Plant {
   [[nodiscard]] std::string_view description() const noexcept override {
     return "quadrotor, OS4-type model (thesis 6.1-6.2, Table 6.1, model-spec 3)";
   }
-  [[nodiscard]] std::span<const std::string_view> state_names() const noexcept override { return kStateNames; }
-  [[nodiscard]] std::span<const std::string_view> input_names() const noexcept override { return kInputNames; }
-  [[nodiscard]] std::span<const std::string_view> output_names() const noexcept override { return kOutputNames; }
-  [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept override { return kDisturbanceNames; }
   [[nodiscard]] std::string_view input_unit() const noexcept override { return "rad/s"; }
   void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                 Evaluation mode) const noexcept override {

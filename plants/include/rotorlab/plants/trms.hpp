@@ -79,7 +79,7 @@ Result<double, TrimError> MainTrimInput(double elevation_rad, const TbParams& p)
 /// The zero-input rest elevation atan2(−0.0099, 0.0168) = −0.5325 rad.
 double RestElevation(const TbParams& p) noexcept;
 
-class TrmsTB final : public Plant {
+class TrmsTB final : public NamedPlant<TrmsTB> {
  public:
   explicit TrmsTB(const TbParams& params = {}) noexcept : params_(params) {}
 
@@ -87,10 +87,6 @@ class TrmsTB final : public Plant {
   [[nodiscard]] std::string_view description() const noexcept override {
     return "TRMS 33-949, model T-B (thesis 2.21-2.24, model-spec 1.1)";
   }
-  [[nodiscard]] std::span<const std::string_view> state_names() const noexcept override { return kStateNames; }
-  [[nodiscard]] std::span<const std::string_view> input_names() const noexcept override { return kInputNames; }
-  [[nodiscard]] std::span<const std::string_view> output_names() const noexcept override { return kOutputNames; }
-  [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept override { return kDisturbanceNames; }
   [[nodiscard]] std::string_view input_unit() const noexcept override { return "drive units"; }
   void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                 Evaluation mode) const noexcept override {

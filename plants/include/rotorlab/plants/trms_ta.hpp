@@ -55,7 +55,7 @@ struct TaTrim {
 };
 TaTrim TrimTA(double elevation_rad, const TaParams& p) noexcept;
 
-class TrmsTA final : public Plant {
+class TrmsTA final : public NamedPlant<TrmsTA> {
  public:
   explicit TrmsTA(const TaParams& params = {}) noexcept : params_(params) {}
 
@@ -63,10 +63,6 @@ class TrmsTA final : public Plant {
   [[nodiscard]] std::string_view description() const noexcept override {
     return "TRMS 33-949, model T-A (Feedback simplified model, thesis 2.17-2.20, model-spec 1.2)";
   }
-  [[nodiscard]] std::span<const std::string_view> state_names() const noexcept override { return kStateNames; }
-  [[nodiscard]] std::span<const std::string_view> input_names() const noexcept override { return kInputNames; }
-  [[nodiscard]] std::span<const std::string_view> output_names() const noexcept override { return kOutputNames; }
-  [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept override { return kDisturbanceNames; }
   [[nodiscard]] std::string_view input_unit() const noexcept override { return "V"; }
   void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                 Evaluation mode) const noexcept override {
