@@ -1,4 +1,4 @@
-rotorlab_library(daemon SOURCES src/plugin_host.cpp src/executive.cpp src/telemetry.cpp
+rotorlab_library(daemon SOURCES src/plugin_host.cpp src/executive.cpp src/telemetry.cpp src/commands.cpp
   PUBLIC_DEPS rotorlab::common rotorlab::rt rotorlab::config rotorlab::plants rotorlab::plugin_api rotorlab::ipc
   PRIVATE_DEPS spdlog::spdlog ${CMAKE_DL_LIBS})
 

@@ -1,4 +1,4 @@
-add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp)
+add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp src/command.cpp)
 target_include_directories(rotorlab PRIVATE src)
 # plants/ for `rotorlab plant` (issue 3), beyond design.md §2's ipc/config/common for tools/.
 target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::plants rotorlab::common CLI11::CLI11)

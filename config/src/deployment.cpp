@@ -152,6 +152,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.rt.priority = rt.Integer("priority", 80, 0, 99);
   d.rt.cpu = rt.Integer("cpu", -1, -1, 1023);
   d.rt.lock_memory = rt.Bool("lock_memory", true);
+  d.rt.prefault_heap_kib = static_cast<size_t>(rt.Integer("prefault_heap_kib", 4096, 0, 1 << 20));
   d.rt.allow_non_rt = rt.Bool("allow_non_rt", false);
   rt.Finish();
 

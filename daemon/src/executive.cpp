@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <pthread.h>
+
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/plants/plant_factory.hpp"
@@ -14,9 +16,6 @@
 namespace rotorlab::daemon {
 namespace {
 
-void StoreMax(std::atomic<int64_t>& slot, int64_t value) noexcept {
-  if (value > slot.load(std::memory_order_relaxed)) slot.store(value, std::memory_order_relaxed);
-}
 
 }  // namespace
 
@@ -58,6 +57,8 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback);
   state_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kState);
   status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
+  command_reader_ = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand);
+  reply_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand);
   spdlog::info("rig '{}': {} Hz, DDS domain {}{}", config_.rig.name, config_.executive.rate_hz, domain, config_.dds.loopback ? " (loopback)" : "");
 }
 
@@ -69,11 +70,14 @@ int Executive::Run() {
   while (rt_setup_state_.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   spdlog::info("RT thread: {}", rt_summary_);
   if (rt_setup_state_.load() < 0) {
-    spdlog::critical("real-time setup refused ({}) and rt.allow_non_rt = false in {}", rt_report_.fifo_error, config_.path);
+    for (const auto& refusal : rt_report_.Refusals(rt_request_)) spdlog::critical("real-time setup: {}", refusal);
+    spdlog::critical("refusing to run without the real-time setup (rt.allow_non_rt = false in {})", config_.path);
     rt_thread.join();
     return 3;
   }
+  for (const auto& refusal : rt_report_.Refusals(rt_request_)) spdlog::warn("real-time setup: {} (allowed by rt.allow_non_rt)", refusal);
   std::thread telemetry_thread([this] { TelemetryThreadMain(); });
+  std::thread command_thread([this] { CommandThreadMain(); });
 
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.duration_s);
   while (!TerminationRequested() && !(options_.duration_s > 0 && std::chrono::steady_clock::now() >= deadline)) {
@@ -83,26 +87,44 @@ int Executive::Run() {
   stop_.store(true);
   rt_thread.join();
   telemetry_thread.join();
+  command_thread.join();
   controller_->Deactivate();
   spdlog::info("stopped after {} cycles ({} overruns)", stats_.cycle.load(), stats_.overruns.load());
   return 0;
 }
 
 void Executive::RtThreadMain() {
-  rt::RtRequest request;
-  request.priority = config_.rt.priority;
-  request.cpu = config_.rt.cpu;
-  request.lock_memory = config_.rt.lock_memory;
-  rt_report_ = rt::ApplyRtRequest(request);
+  pthread_setname_np(pthread_self(), kRtThreadName);  // for ps, perf, and the RT-safety test's guard
+  rt_request_.priority = config_.rt.priority;
+  rt_request_.cpu = config_.rt.cpu;
+  rt_request_.lock_memory = config_.rt.lock_memory;
+  rt_request_.prefault_heap_bytes = config_.rt.prefault_heap_kib * 1024;
+  rt_report_ = rt::ApplyRtRequest(rt_request_);
   rt_summary_ = rt_report_.Summary();
-  const bool refused = request.priority > 0 && !rt_report_.fifo;
-  if (refused && !config_.rt.allow_non_rt) {
+  // Any refusal (scheduling, affinity, memory locking) is fatal unless the deployment allows it.
+  if (!rt_report_.Refusals(rt_request_).empty() && !config_.rt.allow_non_rt) {
     rt_setup_state_.store(-1);
     return;
   }
   stats_.running.store(true);  // before the telemetry thread can start and see it
   rt_setup_state_.store(1);
   RtLoop();
+}
+
+void Executive::ServeMailbox(uint64_t cycle) noexcept {
+  RtRequestMessage request{};
+  if (!mailbox_.TryReceive(request)) return;
+  RtReplyMessage reply{cycle, RL_OK};
+  switch (request.kind) {
+    case RtRequestMessage::kTimingReset:
+      timing_.wake_latency.Reset();
+      timing_.sample_age.Reset();
+      timing_.controller_time.Reset();
+      timing_.cycle_time.Reset();
+      timing_.reset_cycle.store(cycle, std::memory_order_relaxed);
+      break;
+  }
+  mailbox_.Reply(reply);
 }
 
 void Executive::PublishCommand(const double* u, uint64_t for_sample_seq, uint32_t flags) noexcept {
@@ -150,6 +172,8 @@ void Executive::RtLoop() noexcept {
       wake.woke_ns = MonotonicNowNs();
     }
     ++cycle;
+    // 0. A request from the command thread takes effect here, at the cycle boundary.
+    ServeMailbox(cycle);
     // 1. The newest sample; fresh only if its sequence number advanced (a still rig repeats values).
     if (sensor_sub_->TakeNewest(sample) && sample.seq != last_seq && sample.n >= n_y) {
       last_seq = sample.seq;
@@ -184,7 +208,9 @@ void Executive::RtLoop() noexcept {
       const rl_update_in in{cycle, NsToSeconds(t_ns), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s),
                             sample.y, reference_};
       rl_update_out out{u};
+      const int64_t controller_start_ns = MonotonicNowNs();
       const rl_status st = active ? controller_->Update(in, out) : RL_ERR_INTERNAL;
+      timing_.controller_time.Record(MonotonicNowNs() - controller_start_ns);
       bool finite_u = st == RL_OK;
       for (uint32_t i = 0; i < n_u; ++i) finite_u = finite_u && std::isfinite(u[i]);
       if (!finite_u) {
@@ -213,10 +239,13 @@ void Executive::RtLoop() noexcept {
     std::copy_n(u, n_u, rec.u);
     (void)ring_.try_push(rec);
 
-    // 6. Timing.
+    // 6. Timing. Lockstep runs on simulated time: its wake-ups have no deadline and its samples
+    // carry simulated timestamps, so only the work is measured there.
     const int64_t end_ns = MonotonicNowNs();
-    StoreMax(stats_.wake_latency_max_ns, wake.wake_latency_ns);
-    StoreMax(stats_.cycle_time_max_ns, end_ns - wake.woke_ns);
+    if (timer_mode) timing_.wake_latency.Record(wake.wake_latency_ns);
+    else if (!lockstep) timing_.wake_latency.Record(wake.woke_ns - sample.t_sample_ns);
+    if (!lockstep && have_sample) timing_.sample_age.Record(wake.woke_ns - sample.t_sample_ns);
+    timing_.cycle_time.Record(end_ns - wake.woke_ns);
     stats_.cycle.store(cycle, std::memory_order_relaxed);
     stats_.overruns.store(timer.overruns(), std::memory_order_relaxed);
     if (timer_mode) stats_.missed.store(timer.missed_boundaries(), std::memory_order_relaxed);

@@ -37,10 +37,21 @@ void Executive::TelemetryThreadMain() {
     st.uptime_s = NsToSeconds(MonotonicNowNs() - start_ns_);
     st.rate_hz = config_.executive.rate_hz;
     ipc::CopyString(st.rt, rt_summary_);
-    st.overruns = stats_.overruns.load();
-    st.missed = stats_.missed.load();
-    st.wake_latency_max_us = static_cast<double>(stats_.wake_latency_max_ns.load()) * 1e-3;
-    st.cycle_time_max_us = static_cast<double>(stats_.cycle_time_max_ns.load()) * 1e-3;
+    auto fill = [](rotorlab_msg_Percentiles& out, const rt::LatencyHistogram& h) {
+      const rt::Percentiles p = h.Snapshot();
+      out.p50 = 1e-3 * static_cast<double>(p.p50_ns);
+      out.p99 = 1e-3 * static_cast<double>(p.p99_ns);
+      out.p999 = 1e-3 * static_cast<double>(p.p999_ns);
+      out.max = 1e-3 * static_cast<double>(p.max_ns);
+      out.count = p.count;
+    };
+    fill(st.timing.wake_latency_us, timing_.wake_latency);
+    fill(st.timing.sample_age_us, timing_.sample_age);
+    fill(st.timing.controller_time_us, timing_.controller_time);
+    fill(st.timing.cycle_time_us, timing_.cycle_time);
+    st.timing.overruns = stats_.overruns.load();
+    st.timing.missed = stats_.missed.load();
+    st.timing.reset_cycle = timing_.reset_cycle.load();
     st.sensor_samples = stats_.sensor_samples.load();
     st.stale_cycles = stats_.stale_cycles.load();
     st.telemetry_dropped = ring_.dropped();

@@ -20,6 +20,11 @@ dds_qos_t* MakeQos(TopicQos qos, int history_depth) {
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       break;
+    case TopicQos::kCommand:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(500));
+      dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 32);
+      break;
   }
   return q;
 }
@@ -73,11 +78,16 @@ DdsEntity& DdsEntity::operator=(DdsEntity&& o) noexcept {
 
 DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos)
     : topic_(CreateTopic(p, type, topic)) {
-  dds_qos_t* q = MakeQos(qos, 1);
+  dds_qos_t* q = MakeQos(qos, qos == TopicQos::kCommand ? 32 : 1);
   const dds_entity_t w = dds_create_writer(p.handle(), topic_.get(), q, nullptr);
   dds_delete_qos(q);
   if (w < 0) Fail(std::string("create writer for ") + topic, w);
   writer_ = DdsEntity(w);
+}
+
+uint32_t DdsWriter::MatchedReaders() const noexcept {
+  dds_publication_matched_status_t status{};
+  return dds_get_publication_matched_status(writer_.get(), &status) == DDS_RETCODE_OK ? status.current_count : 0;
 }
 
 DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth)

@@ -30,6 +30,14 @@ int main(int argc, char** argv) {
   add_connect(status);
   status->add_flag("--json", status_json, "print as JSON");
 
+  rotorlab::tools::CommandOptions timing_reset;
+  timing_reset.verb = "timing_reset";
+  auto* timing = app.add_subcommand("timing", "the executive's timing statistics");
+  timing->require_subcommand(1);
+  auto* timing_reset_cmd = timing->add_subcommand("reset", "clear the timing histograms at the next cycle boundary");
+  add_connect(timing_reset_cmd);
+  timing_reset_cmd->add_flag("--json", timing_reset.json, "print the reply as JSON");
+
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;
   auto* plant_cmd = app.add_subcommand("plant", "the plant models: info, linearize, trim");
@@ -57,6 +65,7 @@ int main(int argc, char** argv) {
   try {
     if (mon->parsed()) return rotorlab::tools::RunMonitor(connect, monitor);
     if (status->parsed()) return rotorlab::tools::RunStatus(connect, status_json);
+    if (timing_reset_cmd->parsed()) return rotorlab::tools::RunCommand(connect, timing_reset);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
     if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
     if (plant_trim->parsed()) return rotorlab::tools::RunPlantTrim(plant, trim_elevation, trim_altitude);

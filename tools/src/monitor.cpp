@@ -124,7 +124,7 @@ int RunMonitor(const ConnectOptions& connect, const MonitorOptions& opts) {
       safety = st.safety;
       rt_summary = st.rt;
       mode = st.mode;
-      overruns = st.overruns;
+      overruns = st.timing.overruns;
     });
     if (opts.json) {
       std::fflush(stdout);

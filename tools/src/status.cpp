@@ -1,6 +1,7 @@
 // `rotorlab status [--json]`: the rig's Status (reliable, transient-local), printed once.
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "commands.hpp"
 #include "rotorlab/common/json.hpp"
@@ -37,11 +38,18 @@ int RunStatus(const ConnectOptions& connect, bool json) {
         .Key("uptime_s").Number(s.uptime_s)
         .Key("rate_hz").Number(s.rate_hz)
         .Key("rt").String(s.rt)
-        .Key("timing").BeginObject()
-        .Key("overruns").Unsigned(s.overruns)
-        .Key("missed").Unsigned(s.missed)
-        .Key("wake_latency_max_us").Number(s.wake_latency_max_us)
-        .Key("cycle_time_max_us").Number(s.cycle_time_max_us)
+        .Key("timing").BeginObject();
+    auto percentiles = [&w](const char* key, const rotorlab_msg_Percentiles& p) {
+      w.Key(key).BeginObject().Key("p50").Number(p.p50).Key("p99").Number(p.p99).Key("p999").Number(p.p999).Key("max").Number(p.max).EndObject();
+    };
+    percentiles("wake_latency_us", s.timing.wake_latency_us);
+    percentiles("sample_age_us", s.timing.sample_age_us);
+    percentiles("cycle_time_us", s.timing.cycle_time_us);
+    percentiles("controller_time_us", s.timing.controller_time_us);
+    w.Key("overruns").Unsigned(s.timing.overruns)
+        .Key("missed").Unsigned(s.timing.missed)
+        .Key("samples").Unsigned(s.timing.cycle_time_us.count)
+        .Key("reset_cycle").Unsigned(s.timing.reset_cycle)
         .EndObject()
         .Key("sensor_samples").Unsigned(s.sensor_samples)
         .Key("stale_cycles").Unsigned(s.stale_cycles)
@@ -53,8 +61,19 @@ int RunStatus(const ConnectOptions& connect, bool json) {
   }
   std::printf("rig          %s\nmode         %s\ncontroller   %s\nsafety       %s\ncycle        %llu (%.1f s up, %.0f Hz)\n", s.rig, s.mode, s.controller,
               s.safety, static_cast<unsigned long long>(s.cycle), s.uptime_s, s.rate_hz);
-  std::printf("rt           %s\ntiming       %llu overruns, %llu missed boundaries, wake latency max %.1f us, cycle time max %.1f us\n", s.rt,
-              static_cast<unsigned long long>(s.overruns), static_cast<unsigned long long>(s.missed), s.wake_latency_max_us, s.cycle_time_max_us);
+  std::printf("rt           %s\n", s.rt);
+  std::printf("timing       %llu overruns, %llu missed, %llu cycles measured%s\n", static_cast<unsigned long long>(s.timing.overruns),
+              static_cast<unsigned long long>(s.timing.missed), static_cast<unsigned long long>(s.timing.cycle_time_us.count),
+              s.timing.reset_cycle > 0 ? (" since the reset at cycle " + std::to_string(s.timing.reset_cycle)).c_str() : "");
+  std::printf("             %-16s %9s %9s %9s %9s  [us]\n", "", "p50", "p99", "p99.9", "max");
+  auto row = [](const char* name, const rotorlab_msg_Percentiles& p) {
+    if (p.count == 0) std::printf("             %-16s %9s\n", name, "-");
+    else std::printf("             %-16s %9.1f %9.1f %9.1f %9.1f\n", name, p.p50, p.p99, p.p999, p.max);
+  };
+  row("wake latency", s.timing.wake_latency_us);
+  row("sample age", s.timing.sample_age_us);
+  row("controller", s.timing.controller_time_us);
+  row("cycle", s.timing.cycle_time_us);
   std::printf("sensor       %llu samples, %llu stale cycles\ntelemetry    %llu records dropped\nconfig hash  %s\n",
               static_cast<unsigned long long>(s.sensor_samples), static_cast<unsigned long long>(s.stale_cycles),
               static_cast<unsigned long long>(s.telemetry_dropped), s.config_hash);

@@ -44,7 +44,8 @@ struct RtConfig {
   int priority = 80;          ///< SCHED_FIFO priority of the RT thread
   int cpu = -1;               ///< CPU of the RT thread; −1 = not pinned
   bool lock_memory = true;
-  bool allow_non_rt = false;  ///< start even if SCHED_FIFO is refused
+  size_t prefault_heap_kib = 4096;  ///< heap faulted in and kept by the allocator at start [KiB]
+  bool allow_non_rt = false;  ///< start even if SCHED_FIFO, the CPU or memory locking is refused
 };
 
 /// One measured channel of the simulator ([sim.sensors.NAME], NAME an output of the plant).

@@ -19,6 +19,7 @@
 #include "rotorlab/ipc/dds.hpp"
 #include "rotorlab/ipc/iox_channels.hpp"
 #include "rotorlab/plants/plant.hpp"
+#include "rotorlab/rt/mailbox.hpp"
 #include "rotorlab/rt/rt_setup.hpp"
 
 namespace rotorlab::daemon {
@@ -38,10 +39,29 @@ class Executive {
   /// Run until SIGINT/SIGTERM (or duration). Returns the process exit code.
   int Run();
 
+  /// Counters and histograms; read by tests running the executive in-process.
+  [[nodiscard]] const LoopStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] const LoopTiming& timing() const noexcept { return timing_; }
+
+  /// The RT thread's name (pthread_setname_np), at most 15 characters.
+  static constexpr const char* kRtThreadName = "rotorlab-rt";
+
  private:
+  /// What the command thread asks of the RT thread, applied at a cycle boundary.
+  struct RtRequestMessage {
+    enum Kind : uint32_t { kTimingReset } kind;
+  };
+  struct RtReplyMessage {
+    uint64_t effective_cycle;
+    int32_t result;
+  };
+
   void RtThreadMain();
   void RtLoop() noexcept;
   void TelemetryThreadMain();
+  void CommandThreadMain();
+  /// RT. Apply a pending request from the command thread, at the start of `cycle`.
+  void ServeMailbox(uint64_t cycle) noexcept;
   /// RT. One ActuatorCommand with the next sequence number.
   void PublishCommand(const double* u, uint64_t for_sample_seq, uint32_t flags) noexcept;
 
@@ -56,11 +76,16 @@ class Executive {
   std::unique_ptr<ipc::DdsParticipant> dds_;
   std::unique_ptr<ipc::DdsWriter> state_writer_;
   std::unique_ptr<ipc::DdsWriter> status_writer_;
+  std::unique_ptr<ipc::DdsReader> command_reader_;
+  std::unique_ptr<ipc::DdsWriter> reply_writer_;
 
   TelemetryRing ring_;
   LoopStats stats_;
+  LoopTiming timing_;
+  rt::Mailbox<RtRequestMessage, RtReplyMessage> mailbox_;
   std::atomic<bool> stop_{false};
   std::atomic<int> rt_setup_state_{0};  // 0 pending, 1 ok, −1 refused and not allowed
+  rt::RtRequest rt_request_;
   rt::RtReport rt_report_;
   std::string rt_summary_;  // rt_report_.Summary(), fixed once the RT thread is set up
   int64_t start_ns_ = 0;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "rotorlab/ipc/messages.hpp"
+#include "rotorlab/rt/latency_histogram.hpp"
 #include "rotorlab/rt/spsc_ring.hpp"
 
 namespace rotorlab::daemon {
@@ -33,12 +34,20 @@ struct LoopStats {
   std::atomic<uint64_t> cycle{0};
   std::atomic<uint64_t> overruns{0};
   std::atomic<uint64_t> missed{0};
-  std::atomic<int64_t> wake_latency_max_ns{0};
-  std::atomic<int64_t> cycle_time_max_ns{0};
   std::atomic<uint64_t> sensor_samples{0};
   std::atomic<uint64_t> stale_cycles{0};
   std::atomic<uint8_t> safety{0};
   std::atomic<bool> running{false};
+};
+
+/// Per-cycle measurements in fixed-memory histograms (issue 4): written by the RT thread, read by
+/// the telemetry thread, reset at a cycle boundary by the RT thread on request.
+struct LoopTiming {
+  rt::LatencyHistogram wake_latency;
+  rt::LatencyHistogram sample_age;
+  rt::LatencyHistogram controller_time;
+  rt::LatencyHistogram cycle_time;
+  std::atomic<uint64_t> reset_cycle{0};
 };
 
 }  // namespace rotorlab::daemon

@@ -15,6 +15,8 @@ namespace rotorlab::ipc {
 
 inline constexpr const char* kStateTopic = "rotorlab_State";
 inline constexpr const char* kStatusTopic = "rotorlab_Status";
+inline constexpr const char* kCommandTopic = "rotorlab_Command";
+inline constexpr const char* kCommandReplyTopic = "rotorlab_CommandReply";
 
 /// Cyclone configuration restricted to loopback: interface lo, no multicast, peer 127.0.0.1
 /// (design.md §8). Used by tests and the demo; ids are per participant index on the host.
@@ -38,6 +40,7 @@ class DdsParticipant {
 enum class TopicQos : uint8_t {
   kState,   ///< best effort, keep-last (telemetry stream)
   kStatus,  ///< reliable, transient-local, keep-last 1 (late joiners get the latest)
+  kCommand, ///< reliable, volatile, keep-last 32 (commands and their replies: none lost, none replayed to late joiners)
 };
 
 /// An entity handle deleted on destruction.
@@ -61,6 +64,8 @@ class DdsWriter {
   DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos);
   /// Not realtime-safe (serialization, sockets). Returns false on a DDS error.
   bool Write(const void* sample) noexcept { return dds_write(writer_.get(), sample) >= 0; }
+  /// Readers currently matched (discovered and compatible). Not realtime-safe.
+  [[nodiscard]] uint32_t MatchedReaders() const noexcept;
 
  private:
   DdsEntity topic_;
