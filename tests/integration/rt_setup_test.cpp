@@ -1,0 +1,61 @@
+// RT setup refusals on real processes: rotorlabd started without CAP_SYS_NICE and with
+// RLIMIT_RTPRIO = 0 (setpriv + prlimit, as an unprivileged service would be) must refuse to run,
+// naming what was refused and why, unless the deployment allows non-RT operation; then it runs and
+// Status says what it got. A CPU that does not exist is refused the same way.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <thread>
+
+#include "child_process.hpp"
+
+using rotorlab::testing::ChildProcess;
+
+namespace {
+constexpr int kDomain = 46;
+const std::string kBin = ROTORLAB_BIN_DIR;
+
+std::string Variant(const std::string& dir, const std::string& tag, const std::vector<std::pair<std::string, std::string>>& extra) {
+  std::vector<std::pair<std::string, std::string>> edits{{"name = \"trms\"", "name = \"it-rt-" + tag + "-" + std::to_string(getpid()) + "\""},
+                                                         {"domain = 0", "domain = " + std::to_string(kDomain)}};
+  edits.insert(edits.end(), extra.begin(), extra.end());
+  return rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir + "/" + tag + ".toml", edits);
+}
+
+// rotorlabd as a process without the right to real-time scheduling.
+std::vector<std::string> Unprivileged(const std::string& config) {
+  return {"/usr/bin/setpriv", "--bounding-set", "-sys_nice", "--inh-caps", "-sys_nice", "/usr/bin/prlimit", "--rtprio=0", kBin + "/rotorlabd", "--config", config};
+}
+}  // namespace
+
+TEST(RtSetup, RefusedSchedFifoIsFatalAndExplained) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
+  const std::string config = Variant(dir, "strict", {{"allow_non_rt = true", "allow_non_rt = false"}});
+  ChildProcess daemon(Unprivileged(config), dir + "/strict.out", dir + "/strict.err");
+  EXPECT_EQ(daemon.WaitFor(20.0), 3) << daemon.Stderr();
+  const std::string err = daemon.Stderr();
+  EXPECT_NE(err.find("SCHED_FIFO 80 refused"), std::string::npos) << err;
+  EXPECT_NE(err.find("RLIMIT_RTPRIO is 0"), std::string::npos) << err;
+  EXPECT_NE(err.find("rt.allow_non_rt = false"), std::string::npos) << err;
+}
+
+TEST(RtSetup, AllowedNonRtRunsAndReportsWhatItGot) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
+  const std::string config = Variant(dir, "lenient", {});
+  ChildProcess daemon(Unprivileged(config), dir + "/lenient.out", dir + "/lenient.err");
+  const auto [rc, out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "status", "-c", config, "--json", "--timeout", "15"}, dir + "/status", 30.0);
+  EXPECT_EQ(rc, 0) << daemon.Stderr();
+  EXPECT_NE(out.find("\"rt\":\"SCHED_OTHER (Operation not permitted (RLIMIT_RTPRIO is 0"), std::string::npos) << out;
+  EXPECT_NE(daemon.Stderr().find("allowed by rt.allow_non_rt"), std::string::npos) << daemon.Stderr();
+  daemon.Signal(SIGTERM);
+  EXPECT_EQ(daemon.WaitFor(5.0), 0);
+}
+
+TEST(RtSetup, MissingCpuIsRefused) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
+  const std::string config = Variant(dir, "cpu", {{"allow_non_rt = true", "allow_non_rt = false"}, {"cpu = 1 ", "cpu = 1000 "}});
+  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/cpu.out", dir + "/cpu.err");
+  EXPECT_EQ(daemon.WaitFor(20.0), 3) << daemon.Stderr();
+  EXPECT_NE(daemon.Stderr().find("CPU affinity 1000 refused: Invalid argument (no such CPU online)"), std::string::npos) << daemon.Stderr();
+}

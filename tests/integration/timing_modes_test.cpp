@@ -1,0 +1,116 @@
+// The sensor timing mode on real processes: rotorlabd runs a cycle per arriving sample of a
+// realtime rotorlab-sim at 500 Hz; when the simulator is stopped (SIGSTOP) the waits time out, each
+// counted as a missed sample, and the rig goes to its safe output; on SIGCONT it comes back. Also:
+// `rotorlab timing reset` takes effect at a cycle boundary that Status then reports, and Status
+// carries the timing histograms in the documented JSON shape.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <regex>
+#include <thread>
+
+#include "child_process.hpp"
+#include "rotorlab/ipc/dds.hpp"
+
+using rotorlab::testing::ChildProcess;
+
+namespace {
+constexpr int kDomain = 47;
+const std::string kBin = ROTORLAB_BIN_DIR;
+
+uint64_t Field(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\":([0-9]+)"))) return UINT64_MAX;
+  return std::stoull(m[1]);
+}
+
+std::string Status(const std::string& config, const std::string& scratch) {
+  const auto [rc, out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "status", "-c", config, "--json"}, scratch, 20.0);
+  EXPECT_EQ(rc, 0);
+  return out;
+}
+}  // namespace
+
+TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("timing-modes");
+  const std::string rig = "it-sensor-" + std::to_string(getpid());
+  const std::string config = rotorlab::testing::WriteVariant(
+      std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir + "/rig.toml",
+      {{"name = \"trms\"", "name = \"" + rig + "\""},
+       {"domain = 0", "domain = " + std::to_string(kDomain)},
+       {"timing = \"timer\"", "timing = \"sensor\""},
+       {"rate_hz = 1000.0              # control rate", "rate_hz = 500.0              # control rate"},
+       {"rate_hz = 1000.0              # sensor rate", "rate_hz = 500.0              # sensor rate"},
+       {"step_s = 0.001", "step_s = 0.002"},
+       {"status_period_ms = 500.0", "status_period_ms = 100.0"}});
+  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config}, dir + "/sim.out", dir + "/sim.err");
+  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/daemon.out", dir + "/daemon.err");
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+
+  // One cycle per sample: cycles and fresh samples advance together, no timeouts.
+  const std::string before = Status(config, dir + "/s1");
+  ASSERT_NE(Field(before, "cycle"), UINT64_MAX) << before << daemon.Stderr();
+  EXPECT_GT(Field(before, "cycle"), 1000u);  // ≈ 1500 after 3 s at 500 Hz
+  EXPECT_LE(Field(before, "cycle") - Field(before, "sensor_samples"), 5u) << before;
+  EXPECT_EQ(Field(before, "missed"), 0u) << before;
+  EXPECT_NE(before.find("\"safety\":\"ok\""), std::string::npos) << before;
+  EXPECT_TRUE(std::regex_search(before, std::regex(R"("timing":\{"wake_latency_us":\{"p50":[0-9.e+-]+,"p99":[0-9.e+-]+,"p999":[0-9.e+-]+,"max":[0-9.e+-]+\},"sample_age_us":\{)")))
+      << before;
+
+  // The simulator freezes for 0.5 s: each 50 ms wait without a sample is a missed one.
+  sim.Signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::string frozen = Status(config, dir + "/s2");
+  sim.Signal(SIGCONT);
+  EXPECT_GE(Field(frozen, "missed"), 6u) << frozen;
+  EXPECT_LE(Field(frozen, "missed"), 12u) << frozen;
+  EXPECT_NE(frozen.find("\"safety\":\"sensor_stale\""), std::string::npos) << frozen;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::string back = Status(config, dir + "/s3");
+  EXPECT_NE(back.find("\"safety\":\"ok\""), std::string::npos) << back;
+
+  // timing reset: applied at a cycle boundary; Status reports that cycle and fresh counts.
+  const auto [rc, reply] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "timing", "reset", "-c", config, "--json"}, dir + "/reset", 20.0);
+  EXPECT_EQ(rc, 0) << reply;
+  const uint64_t effective = Field(reply, "effective_cycle");
+  EXPECT_NE(reply.find("\"result\":0"), std::string::npos) << reply;
+  EXPECT_GT(effective, Field(back, "cycle"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::string after = Status(config, dir + "/s4");
+  EXPECT_EQ(Field(after, "reset_cycle"), effective) << after;
+  EXPECT_LT(Field(after, "samples"), 400u) << after;  // counted since the reset only (≈ 150)
+  EXPECT_LE(Field(after, "samples"), Field(after, "cycle") - effective + 1) << after;
+
+  // An unknown verb is answered with a reason, not ignored.
+  {
+    rotorlab::ipc::DdsParticipant dds(kDomain, true);
+    rotorlab::ipc::DdsWriter writer(dds, &rotorlab_msg_Command_desc, rotorlab::ipc::kCommandTopic, rotorlab::ipc::TopicQos::kCommand);
+    rotorlab::ipc::DdsReader replies(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand);
+    for (int i = 0; i < 500 && writer.MatchedReaders() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    rotorlab_msg_Command cmd{};
+    rotorlab::ipc::CopyString(cmd.rig, rig);
+    rotorlab::ipc::CopyString(cmd.client, "timing-modes-test");
+    cmd.id = 77;
+    rotorlab::ipc::CopyString(cmd.verb, "fly");
+    ASSERT_TRUE(writer.Write(&cmd));
+    std::string message;
+    int32_t result = -1;
+    for (int i = 0; i < 50 && result < 0; ++i) {
+      replies.WaitForData(0.1);
+      replies.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
+        if (r.id == 77) {
+          result = r.result;
+          message = r.message;
+        }
+      });
+    }
+    EXPECT_EQ(result, 1);  // CommandResult::kUnknownVerb
+    EXPECT_NE(message.find("unknown verb \"fly\" (known: timing_reset)"), std::string::npos) << message;
+  }
+  daemon.Signal(SIGTERM);
+  EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
+  sim.Signal(SIGTERM);
+  EXPECT_EQ(sim.WaitFor(5.0), 0);
+}

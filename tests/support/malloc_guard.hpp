@@ -1,0 +1,27 @@
+#pragma once
+// A test-only guard that counts heap allocations, frees and mutex locks made by one thread, found
+// by its name (pthread_setname_np), while armed. Linking malloc_guard.cpp into a test binary
+// interposes malloc/free/calloc/realloc/memalign/posix_memalign/aligned_alloc (operator new and
+// delete go through them) and pthread_mutex_lock/trylock for the whole process, so allocations
+// made by libraries (iceoryx, plugins, Eigen) count too. Mutex locks are attributed to their caller:
+// iceoryx 2.0's publish and take lock a process-shared mutex inside its ports, which design.md §5
+// permits (the iceoryx take/publish); those are counted apart from every other lock. Never linked
+// into rotorlab itself.
+
+#include <atomic>
+#include <cstdint>
+
+namespace rotorlab::testing {
+
+struct GuardCounts {
+  uint64_t mallocs, frees;
+  uint64_t mutex_locks;          ///< locks called from anything but the iceoryx libraries
+  uint64_t iceoryx_mutex_locks;  ///< locks called from inside libiceoryx_* (its ports' ThreadSafePolicy)
+};
+
+/// Start counting on the thread named `thread_name` (at most 15 characters).
+void ArmMallocGuard(const char* thread_name) noexcept;
+/// Stop counting and return what was counted since ArmMallocGuard.
+GuardCounts DisarmMallocGuard() noexcept;
+
+}  // namespace rotorlab::testing
