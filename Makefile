@@ -29,6 +29,7 @@ test: build
 bench: build
 	$(BUILD)/bench/bench_plant_step
 	bench/lockstep.sh $(BUILD) 60
+	bench/latency.sh --build $(BUILD) --seconds 60
 
 clean:
 	rm -rf $(BUILD)

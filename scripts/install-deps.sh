@@ -12,7 +12,7 @@ packages=(
   libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   procps python3
-  rt-tests
+  rt-tests stress-ng util-linux
 )
 
 sudo_cmd=()

@@ -69,7 +69,7 @@ void Executive::TelemetryThreadMain() {
         else spdlog::warn("cycle {}: {} -> safe output", rec.cycle, SafetyName(rec.safety));
         last_safety = rec.safety;
       }
-      if (rec.cycle % static_cast<uint64_t>(decimation) != 0) continue;
+      if (!config_.telemetry.publish_state || rec.cycle % static_cast<uint64_t>(decimation) != 0) continue;
       rotorlab_msg_State s{};
       ipc::CopyString(s.rig, config_.rig.name);
       s.cycle = rec.cycle;

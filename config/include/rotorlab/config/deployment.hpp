@@ -95,6 +95,7 @@ struct SimConfig {
 };
 
 struct TelemetryConfig {
+  bool publish_state = true;       ///< false: no State on DDS (Status only), e.g. for latency benchmarks
   int state_decimation = 10;       ///< publish State every N cycles
   double status_period_ms = 500.0;
 };
