@@ -139,6 +139,8 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   if (rig.has("reference")) d.rig.reference_line = static_cast<int>(rig.Raw("reference")->source().begin.line);
   d.rig.reference = rig.Numbers("reference", std::vector<double>{}, 1, 16);
   d.rig.controller = rig.Identifier("controller", std::nullopt);
+  d.rig.output_min = rig.Numbers("output_min", std::vector<double>{}, 1, 16);
+  d.rig.output_max = rig.Numbers("output_max", std::vector<double>{}, 1, 16);
   rig.Finish();
 
   Section exec = top.Table("executive");
@@ -146,6 +148,8 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.executive.timing = exec.String("timing", "timer", {"timer", "sensor", "lockstep"});
   d.executive.plugin_dir = exec.String("plugin_dir", "");
   d.executive.sensor_timeout_ms = exec.Number("sensor_timeout_ms", 50.0, 0.1, 10000.0, "ms");
+  d.executive.controller_budget_us = exec.Number("controller_budget_us", 1e6 / d.executive.rate_hz, 1.0, 1e6, "us");
+  d.executive.rollback_window_ms = exec.Number("rollback_window_ms", 2000.0, 0.0, 600000.0, "ms");
   exec.Finish();
 
   Section rt = top.Table("rt");
@@ -208,6 +212,12 @@ void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const s
     throw ConfigError(d.path, LineOr(d.rig.reference_line, d.rig.line), "rig.reference",
                       "expected " + std::to_string(outputs.size()) + " values, one per output of " + plant + " (" + names(outputs) + "), got " +
                           std::to_string(d.rig.reference.size()));
+  }
+  for (const auto* bound : {&d.rig.output_min, &d.rig.output_max}) {
+    if (!bound->empty() && bound->size() != outputs.size()) {
+      throw ConfigError(d.path, d.rig.line, bound == &d.rig.output_min ? "rig.output_min" : "rig.output_max",
+                        "expected " + std::to_string(outputs.size()) + " values, one per output of " + plant + " (" + names(outputs) + ")");
+    }
   }
   if (!d.sim.initial_state.empty() && d.sim.initial_state.size() != num_states) {
     throw ConfigError(d.path, LineOr(d.sim.initial_state_line, d.sim.line), "sim.initial_state",

@@ -1,60 +1,351 @@
-// The command thread (non-RT): takes Command samples addressed to this rig from DDS, validates
-// them, hands what needs the RT thread to it through the mailbox (applied at a cycle boundary)
-// and answers each with a CommandReply carrying the cycle at which it took effect.
-// Verbs today: timing_reset. Hot swap, references, parameters and stop come with issue 5.
+// The command side of the executive (non-RT): the DDS command thread, Submit (validation, plugin
+// loading, candidate creation, parameter preparation) and the drain of the RT thread's events
+// (destroying retired controllers and releasing parameter blocks off the RT thread).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <sstream>
 #include <string>
 #include <thread>
 
-#include "rotorlab/daemon/command_codes.hpp"
+#include "rotorlab/common/json.hpp"
 #include "rotorlab/daemon/executive.hpp"
 
 namespace rotorlab::daemon {
+namespace {
+
+const char* ReasonText(uint8_t reason) {
+  switch (reason) {
+    case 1: return "non_finite_output";
+    case 2: return "controller_error";
+    case 3: return "time_budget";
+    case 4: return "envelope";
+    case 5: return "aborted";
+    default: return "";
+  }
+}
+
+// "key=value" lines (or ';'-separated) into settings: true/false, numbers, "a,b,c" arrays, text.
+std::vector<Setting> ParseSets(const std::string& text) {
+  std::vector<Setting> out;
+  std::string line;
+  std::istringstream in(text);
+  while (std::getline(in, line, '\n')) {
+    std::istringstream parts(line);
+    std::string item;
+    while (std::getline(parts, item, ';')) {
+      if (item.empty()) continue;
+      const auto eq = item.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::invalid_argument("expected key=value, got \"" + item + "\"");
+      Setting s;
+      s.key = item.substr(0, eq);
+      const std::string v = item.substr(eq + 1);
+      char* end = nullptr;
+      const double number = std::strtod(v.c_str(), &end);
+      if (v == "true" || v == "false") {
+        s.value = v == "true";
+      } else if (!v.empty() && end == v.c_str() + v.size()) {
+        if (!std::isfinite(number)) throw std::invalid_argument("parameter '" + s.key + "': not a finite number");
+        s.value = number;
+      } else if (v.find(',') != std::string::npos) {
+        std::vector<double> numbers;
+        std::istringstream list(v);
+        for (std::string cell; std::getline(list, cell, ',');) {
+          char* e = nullptr;
+          const double x = std::strtod(cell.c_str(), &e);
+          if (cell.empty() || e != cell.c_str() + cell.size() || !std::isfinite(x)) throw std::invalid_argument("parameter '" + s.key + "': bad number list");
+          numbers.push_back(x);
+        }
+        s.value = numbers;
+      } else {
+        s.value = v;
+      }
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+void SettingJson(json::Writer& w, const Setting& s) {
+  w.Key(s.key);
+  if (const auto* d = std::get_if<double>(&s.value)) w.Number(*d);
+  else if (const auto* b = std::get_if<bool>(&s.value)) w.Bool(*b);
+  else if (const auto* t = std::get_if<std::string>(&s.value)) w.String(*t);
+  else if (const auto* v = std::get_if<std::vector<double>>(&s.value)) w.Numbers(*v);
+}
+
+std::string ParamsJson(const ControllerInstance& c, uint64_t version, bool active) {
+  json::Writer w;
+  const rl_plugin& t = c.table();
+  w.BeginObject().Key("controller").String(c.name()).Key("plugin").String(c.plugin()).Key("version").String(t.version);
+  w.Key("active").Bool(active).Key("param_version").Unsigned(version).Key("live").Bool(t.prepare_params != nullptr);
+  w.Key("params").BeginObject();
+  for (const auto& s : c.params()) SettingJson(w, s);
+  w.EndObject().Key("schema").BeginArray();
+  for (size_t i = 0; i < t.n_schema; ++i) {
+    const rl_param_schema& e = t.schema[i];
+    w.BeginObject().Key("key").String(e.key);
+    w.Key("type").String(e.kind == RL_PARAM_NUMBER ? "number" : e.kind == RL_PARAM_BOOL ? "bool" : e.kind == RL_PARAM_STRING ? "string" : "numbers");
+    if (e.kind == RL_PARAM_NUMBER) w.Key("unit").String(e.unit != nullptr ? e.unit : "").Key("min").Number(e.min).Key("max").Number(e.max).Key("default").Number(e.default_number);
+    if (e.kind == RL_PARAM_BOOL) w.Key("default").Bool(e.default_number != 0.0);
+    if (e.kind == RL_PARAM_STRING) {
+      w.Key("default").String(e.default_text != nullptr ? e.default_text : "");
+      if (e.choices != nullptr) w.Key("choices").String(e.choices);
+    }
+    w.Key("doc").String(e.doc != nullptr ? e.doc : "").EndObject();
+  }
+  w.EndArray().EndObject();
+  return w.str();
+}
+
+}  // namespace
+
+void Executive::DrainEvents() {
+  RtEvent e{};
+  while (events_.try_pop(e)) {
+    switch (e.kind) {
+      case RtEvent::kRetire: {
+        const auto it = std::find_if(instances_.begin(), instances_.end(), [&](const auto& p) { return p.get() == e.instance; });
+        if (it != instances_.end()) {
+          spdlog::debug("cycle {}: controller '{}' retired", e.cycle, (*it)->name());
+          (*it)->Deactivate();
+          instances_.erase(it);  // destroyed, and its library unloaded if it was the last user
+        }
+        break;
+      }
+      case RtEvent::kReleaseBlock: e.instance->ReleaseParams(e.block); break;
+      case RtEvent::kRolledBack:
+        spdlog::warn("cycle {}: controller '{}' rolled back ({}); '{}' drives the rig again", e.cycle, e.instance->name(),
+                     ReasonText(static_cast<uint8_t>(e.reason)), active_controller());
+        last_reason_.store(static_cast<uint8_t>(e.reason));
+        last_event_cycle_.store(e.cycle);
+        break;
+      case RtEvent::kParamsRolledBack: {
+        spdlog::warn("cycle {}: new parameters of '{}' rolled back ({})", e.cycle, e.instance->name(), ReasonText(static_cast<uint8_t>(e.reason)));
+        auto& history = param_history_[e.instance->name()];
+        if (history.size() > 1) history.pop_back();
+        e.instance->set_params(history.back());
+        param_version_.store(param_version_.load() + 1);
+        last_reason_.store(static_cast<uint8_t>(e.reason));
+        last_event_cycle_.store(e.cycle);
+        break;
+      }
+      case RtEvent::kFault:
+        spdlog::error("cycle {}: controller fault ({}): safe output until `rotorlab reset`", e.cycle, ReasonText(static_cast<uint8_t>(e.reason)));
+        last_event_cycle_.store(e.cycle);
+        break;
+    }
+  }
+}
+
+CommandOutcome Executive::PostAndWait(const RtRequestMessage& request, double extra_wait_s, RtReplyMessage* reply) {
+  // A reply to a request we gave up on frees the slot first.
+  RtReplyMessage stale{};
+  (void)mailbox_.TryTakeReply(stale);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(1.0 + extra_wait_s);
+  while (!mailbox_.TryPost(request)) {
+    if (std::chrono::steady_clock::now() > deadline || stop_.load()) return {CommandResult::kTimeout, "busy: an earlier request is still pending", 0, ""};
+    (void)mailbox_.TryTakeReply(stale);
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+  }
+  while (!mailbox_.TryTakeReply(*reply)) {
+    if (std::chrono::steady_clock::now() > deadline || stop_.load()) {
+      return {CommandResult::kTimeout, "not applied within the wait: the RT loop did not reach a cycle boundary where it could (no fresh samples?)", 0, ""};
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+    DrainEvents();
+  }
+  DrainEvents();
+  return {reply->result, "", reply->effective_cycle, ""};
+}
+
+CommandOutcome Executive::Submit(const CommandRequest& req) {
+  std::lock_guard<std::mutex> lock(submit_mutex_);
+  DrainEvents();
+  const double period_s = 1.0 / config_.executive.rate_hz;
+  RtRequestMessage msg{};
+  RtReplyMessage reply{};
+  auto refused = [](CommandResult code, std::string why) { return CommandOutcome{code, std::move(why), 0, ""}; };
+  const std::string active = active_controller();
+
+  if (req.verb == "timing_reset") {
+    msg.kind = RtRequestMessage::kTimingReset;
+    auto out = PostAndWait(msg, 0.0, &reply);
+    if (out.result == CommandResult::kOk) out.message = "timing histograms reset";
+    return out;
+  }
+  if (req.verb == "reset") {
+    msg.kind = RtRequestMessage::kReset;
+    auto out = PostAndWait(msg, 0.0, &reply);
+    if (out.result == CommandResult::kOk) out.message = "faults cleared; the controller restarts bumplessly";
+    return out;
+  }
+  if (req.verb == "stop") {
+    stop_requested_.store(true);
+    return {CommandResult::kOk, "stopping: the rig goes to its safe output", stats_.cycle.load() + 1, ""};
+  }
+  if (req.verb == "reference") {
+    if (req.values.size() != rig_.n_r) {
+      return refused(CommandResult::kInvalid, "expected " + std::to_string(rig_.n_r) + " reference values, got " + std::to_string(req.values.size()));
+    }
+    for (size_t i = 0; i < req.values.size(); ++i) {
+      const double v = req.values[i];
+      const double lo = i < config_.rig.output_min.size() ? config_.rig.output_min[i] : -1e12;
+      const double hi = i < config_.rig.output_max.size() ? config_.rig.output_max[i] : 1e12;
+      if (!std::isfinite(v) || v < lo || v > hi) return refused(CommandResult::kInvalid, "reference " + std::to_string(i) + " is not finite or outside the rig's envelope");
+    }
+    if (!std::isfinite(req.ramp_s) || req.ramp_s < 0.0 || req.ramp_s > 3600.0) return refused(CommandResult::kInvalid, "ramp must be 0..3600 s");
+    msg.kind = RtRequestMessage::kReference;
+    msg.n_values = static_cast<uint32_t>(req.values.size());
+    std::copy(req.values.begin(), req.values.end(), msg.values);
+    msg.ramp_s = req.ramp_s;
+    auto out = PostAndWait(msg, 0.0, &reply);
+    if (out.result == CommandResult::kOk) out.message = req.ramp_s > 0 ? "reference ramp started" : "reference set";
+    return out;
+  }
+  if (req.verb == "swap" || req.verb == "shadow") {
+    const config::ControllerConfig* cfg = config_.FindController(req.target);
+    if (cfg == nullptr) {
+      std::string known;
+      for (const auto& c : config_.controllers) known += (known.empty() ? "" : ", ") + c.name;
+      return refused(CommandResult::kInvalid, "no controller '" + req.target + "' in the deployment (configured: " + known + ")");
+    }
+    if (req.target == active) return refused(CommandResult::kRefused, "'" + req.target + "' is already active");
+    const double shadow = req.values.empty() ? (req.verb == "shadow" ? 1000.0 : 0.0) : req.values[0];
+    if (!std::isfinite(shadow) || shadow < 0 || shadow > 600.0 * config_.executive.rate_hz || (req.verb == "shadow" && shadow < 1)) {
+      return refused(CommandResult::kInvalid, "shadow cycles must be 1..600 s worth of cycles (0 for a swap without shadow)");
+    }
+    // Off the RT thread: load (a rebuilt file is a new library), create, configure, check.
+    try {
+      auto library = loader_->Load(cfg->plugin);
+      instances_.push_back(std::make_unique<ControllerInstance>(library, rig_, *cfg, &param_history_[cfg->name].back()));
+    } catch (const std::exception& e) {
+      return refused(CommandResult::kRefused, e.what());
+    }
+    msg.kind = req.verb == "swap" ? RtRequestMessage::kSwap : RtRequestMessage::kShadow;
+    msg.candidate = instances_.back().get();
+    msg.candidate_slot = AssignSlot(cfg->name);
+    msg.shadow_cycles = static_cast<uint64_t>(shadow);
+    auto out = PostAndWait(msg, shadow * period_s, &reply);
+    if (out.result == CommandResult::kTimeout) return out;  // the RT thread still owns the candidate
+    json::Writer w;
+    w.BeginObject().Key("shadow_cycles").Unsigned(reply.shadow_cycles);
+    w.Key("max_abs_diff").Numbers(std::span<const double>(reply.max_abs_diff, rig_.n_u));
+    w.Key("rms_diff").Numbers(std::span<const double>(reply.rms_diff, rig_.n_u)).EndObject();
+    out.text = w.str();
+    if (out.result != CommandResult::kOk) {
+      out.message = "candidate '" + req.target + "' refused during its shadow phase (" + ReasonText(static_cast<uint8_t>(reply.reason)) + "); '" +
+                    active + "' keeps running";
+      return out;
+    }
+    if (req.verb == "shadow") {
+      out.message = "shadowed '" + req.target + "' for " + std::to_string(reply.shadow_cycles) + " cycles";
+    } else {
+      out.message = "'" + req.target + "' active (was '" + active + "')";
+      param_version_.store(param_history_[req.target].size());
+    }
+    return out;
+  }
+  if (req.verb == "params" || req.verb == "params_rollback") {
+    const std::string name = req.target.empty() ? active : req.target;
+    const config::ControllerConfig* cfg = config_.FindController(name);
+    if (cfg == nullptr) return refused(CommandResult::kInvalid, "no controller '" + name + "' in the deployment");
+    auto& history = param_history_[name];
+    const bool is_active = name == active;
+    ControllerInstance* instance = nullptr;
+    for (const auto& p : instances_) {
+      if (p->name() == name && is_active && p.get() != nullptr) instance = p.get();
+    }
+    std::vector<Setting> next;
+    if (req.verb == "params_rollback") {
+      if (history.size() < 2) return refused(CommandResult::kRefused, "'" + name + "' has no earlier parameters to roll back to");
+      next = history[history.size() - 2];
+    } else {
+      std::vector<Setting> sets;
+      try {
+        sets = ParseSets(req.text);
+      } catch (const std::exception& e) {
+        return refused(CommandResult::kInvalid, e.what());
+      }
+      if (sets.empty()) {
+        // A query: the effective parameters and the schema.
+        std::unique_ptr<ControllerInstance> probe;
+        const ControllerInstance* shown = instance;
+        if (shown == nullptr) {
+          try {
+            probe = std::make_unique<ControllerInstance>(loader_->Load(cfg->plugin), rig_, *cfg, &history.back());
+          } catch (const std::exception& e) {
+            return refused(CommandResult::kRefused, e.what());
+          }
+          shown = probe.get();
+        }
+        return {CommandResult::kOk, "parameters of '" + name + "'", 0, ParamsJson(*shown, history.size(), is_active)};
+      }
+      next = history.back();
+      for (auto& s : sets) {
+        const auto it = std::find_if(next.begin(), next.end(), [&](const Setting& e) { return e.key == s.key; });
+        if (it != next.end()) it->value = s.value;
+        else next.push_back(s);
+      }
+    }
+    if (!is_active || instance == nullptr) {
+      // Validate by configuring a throwaway instance; the next swap to it uses them.
+      try {
+        ControllerInstance probe(loader_->Load(cfg->plugin), rig_, *cfg, &next);
+      } catch (const std::exception& e) {
+        return refused(CommandResult::kInvalid, e.what());
+      }
+      if (req.verb == "params_rollback") history.pop_back();
+      else history.push_back(next);
+      return {CommandResult::kOk, "parameters of '" + name + "' stored (version " + std::to_string(history.size()) + "); they apply at its next swap", 0, ""};
+    }
+    rl_param_block* block = nullptr;
+    try {
+      block = instance->PrepareParams(next);
+    } catch (const std::exception& e) {
+      return refused(CommandResult::kInvalid, e.what());
+    }
+    msg.kind = RtRequestMessage::kParams;
+    msg.block = block;
+    auto out = PostAndWait(msg, 0.0, &reply);
+    if (out.result != CommandResult::kOk) return out;  // the RT thread hands the block back
+    if (req.verb == "params_rollback") history.pop_back();
+    else history.push_back(next);
+    instance->set_params(history.back());
+    param_version_.store(history.size());
+    out.message = "parameters of '" + name + "' version " + std::to_string(history.size()) + " in effect";
+    return out;
+  }
+  return refused(CommandResult::kUnknownVerb,
+                 "unknown verb \"" + req.verb + "\" (known: swap, shadow, reference, params, params_rollback, reset, stop, timing_reset)");
+}
 
 void Executive::CommandThreadMain() {
-  // Wait at most this long for the RT thread to reach a cycle boundary (lockstep may be idle).
-  constexpr auto kApplyTimeout = std::chrono::seconds(1);
-  auto reply = [this](const rotorlab_msg_Command& cmd, CommandResult result, const std::string& message, uint64_t cycle) {
-    rotorlab_msg_CommandReply r{};
-    ipc::CopyString(r.rig, config_.rig.name);
-    ipc::CopyString(r.client, cmd.client);
-    r.id = cmd.id;
-    r.result = static_cast<int32_t>(result);
-    ipc::CopyString(r.message, message);
-    r.effective_cycle = cycle;
-    (void)reply_writer_->Write(&r);
-    if (result == CommandResult::kOk) spdlog::info("command {} from {}: {} at cycle {}", cmd.verb, cmd.client, message, cycle);
-    else spdlog::warn("command {} from {} refused: {}", cmd.verb, cmd.client, message);
-  };
-  auto apply = [&](const rotorlab_msg_Command& cmd, RtRequestMessage request, const char* what) {
-    const auto deadline = std::chrono::steady_clock::now() + kApplyTimeout;
-    while (!mailbox_.TryPost(request)) {
-      if (std::chrono::steady_clock::now() > deadline) return reply(cmd, CommandResult::kTimeout, "busy: an earlier request is still pending", 0);
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    RtReplyMessage answer{};
-    while (!mailbox_.TryTakeReply(answer)) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        // Still pending: it will take effect at the next cycle; say so rather than guess the cycle.
-        return reply(cmd, CommandResult::kTimeout, "queued, not yet applied: the RT loop did not reach a cycle boundary within 1 s", 0);
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    reply(cmd, CommandResult::kOk, what, answer.effective_cycle);
-  };
-
   while (!stop_.load()) {
-    if (!command_reader_->WaitForData(0.1)) continue;
+    DrainEvents();
+    if (!command_reader_->WaitForData(0.05)) continue;
     command_reader_->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& cmd) {
       if (config_.rig.name != cmd.rig) return;  // another rig's command on the same domain
-      const std::string verb = cmd.verb;
-      if (verb == "timing_reset") {
-        apply(cmd, {RtRequestMessage::kTimingReset}, "timing histograms reset");
-      } else {
-        reply(cmd, CommandResult::kUnknownVerb, "unknown verb \"" + verb + "\" (known: timing_reset)", 0);
-      }
+      CommandRequest req;
+      req.verb = cmd.verb;
+      req.target = cmd.target;
+      req.values.assign(cmd.values._buffer, cmd.values._buffer + cmd.values._length);
+      req.ramp_s = cmd.ramp_s;
+      req.text = cmd.text;
+      const CommandOutcome out = Submit(req);
+      rotorlab_msg_CommandReply r{};
+      ipc::CopyString(r.rig, config_.rig.name);
+      ipc::CopyString(r.client, cmd.client);
+      r.id = cmd.id;
+      r.result = static_cast<int32_t>(out.result);
+      ipc::CopyString(r.message, out.message);
+      r.effective_cycle = out.effective_cycle;
+      ipc::CopyString(r.text, out.text);
+      (void)reply_writer_->Write(&r);
+      if (out.result == CommandResult::kOk) spdlog::info("command {} {} from {}: {} (cycle {})", req.verb, req.target, cmd.client, out.message, out.effective_cycle);
+      else spdlog::warn("command {} {} from {} refused: {}", req.verb, req.target, cmd.client, out.message);
     });
   }
 }

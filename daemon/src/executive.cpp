@@ -1,12 +1,13 @@
 #include "rotorlab/daemon/executive.hpp"
 
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-
-#include <pthread.h>
+#include <cstring>
+#include <limits>
 
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/common/time.hpp"
@@ -14,10 +15,6 @@
 #include "rotorlab/rt/periodic_timer.hpp"
 
 namespace rotorlab::daemon {
-namespace {
-
-
-}  // namespace
 
 Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
   try {
@@ -39,14 +36,26 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);
   std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros
+  for (uint32_t i = 0; i < rig_.n_y; ++i) {
+    output_min_[i] = i < config_.rig.output_min.size() ? config_.rig.output_min[i] : -std::numeric_limits<double>::infinity();
+    output_max_[i] = i < config_.rig.output_max.size() ? config_.rig.output_max[i] : std::numeric_limits<double>::infinity();
+  }
+  budget_ns_ = static_cast<int64_t>(config_.executive.controller_budget_us * 1e3);
+  window_cycles_ = static_cast<uint64_t>(std::llround(config_.executive.rollback_window_ms * 1e-3 * config_.executive.rate_hz));
 
   std::string plugin_dir = options_.plugin_dir;
   if (plugin_dir.empty()) plugin_dir = config_.executive.plugin_dir;
   if (plugin_dir.empty()) plugin_dir = DefaultPluginDir();
+  loader_ = std::make_unique<PluginLoader>(plugin_dir);
+  for (const auto& c : config_.controllers) param_history_[c.name].push_back(c.params);
   const config::ControllerConfig* active = config_.FindController(config_.rig.controller);
-  library_ = std::make_unique<PluginLibrary>(plugin_dir, active->plugin);
-  controller_ = std::make_unique<ControllerInstance>(*library_, rig_, *active);
-  spdlog::info("controller '{}' loaded from {} ({} {})", active->name, library_->path(), library_->table().name, library_->table().version);
+  auto library = loader_->Load(active->plugin);
+  instances_.push_back(std::make_unique<ControllerInstance>(library, rig_, *active));
+  active_ = instances_.back().get();
+  active_slot_rt_ = AssignSlot(active->name);
+  active_slot_.store(active_slot_rt_);
+  param_version_.store(1);
+  spdlog::info("controller '{}' loaded from {} ({} {})", active->name, library->path(), library->table().name, library->table().version);
 
   ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
   sensor_sub_ = std::make_unique<ipc::IoxSubscriber<ipc::SensorSample>>(config_.rig.name, "SensorSample");
@@ -64,6 +73,17 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
 
 Executive::~Executive() = default;
 
+uint32_t Executive::AssignSlot(const std::string& name) {
+  const uint32_t slot = next_slot_++ % kSlots;
+  auto& dst = names_[slot];
+  const size_t len = std::min(name.size(), dst.size() - 1);
+  std::memcpy(dst.data(), name.data(), len);
+  dst[len] = '\0';
+  return slot;
+}
+
+std::string Executive::active_controller() const { return names_[active_slot_.load(std::memory_order_acquire)].data(); }
+
 int Executive::Run() {
   start_ns_ = MonotonicNowNs();
   std::thread rt_thread([this] { RtThreadMain(); });
@@ -80,15 +100,17 @@ int Executive::Run() {
   std::thread command_thread([this] { CommandThreadMain(); });
 
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.duration_s);
-  while (!TerminationRequested() && !(options_.duration_s > 0 && std::chrono::steady_clock::now() >= deadline)) {
+  while (!TerminationRequested() && !stop_requested_.load() && !(options_.duration_s > 0 && std::chrono::steady_clock::now() >= deadline)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   if (TerminationRequested()) spdlog::info("signal {} received: driving the rig to its safe output", TerminationSignal().load());
+  if (stop_requested_.load()) spdlog::info("stop command: driving the rig to its safe output");
   stop_.store(true);
   rt_thread.join();
   telemetry_thread.join();
   command_thread.join();
-  controller_->Deactivate();
+  DrainEvents();
+  active_->Deactivate();
   spdlog::info("stopped after {} cycles ({} overruns)", stats_.cycle.load(), stats_.overruns.load());
   return 0;
 }
@@ -111,22 +133,6 @@ void Executive::RtThreadMain() {
   RtLoop();
 }
 
-void Executive::ServeMailbox(uint64_t cycle) noexcept {
-  RtRequestMessage request{};
-  if (!mailbox_.TryReceive(request)) return;
-  RtReplyMessage reply{cycle, RL_OK};
-  switch (request.kind) {
-    case RtRequestMessage::kTimingReset:
-      timing_.wake_latency.Reset();
-      timing_.sample_age.Reset();
-      timing_.controller_time.Reset();
-      timing_.cycle_time.Reset();
-      timing_.reset_cycle.store(cycle, std::memory_order_relaxed);
-      break;
-  }
-  mailbox_.Reply(reply);
-}
-
 void Executive::PublishCommand(const double* u, uint64_t for_sample_seq, uint32_t flags) noexcept {
   ipc::ActuatorCommand cmd;
   cmd.seq = ++command_seq_;
@@ -136,6 +142,246 @@ void Executive::PublishCommand(const double* u, uint64_t for_sample_seq, uint32_
   cmd.flags = flags;
   std::copy_n(u, rig_.n_u, cmd.u);
   (void)command_pub_->Publish(cmd);
+}
+
+void Executive::PostEvent(const RtEvent& event) noexcept {
+  if (n_unsent_ > 0 || !events_.try_push(event)) {
+    // Never lose a retired controller: keep it and retry next cycle (a handful at most).
+    if (n_unsent_ < unsent_.size()) unsent_[n_unsent_++] = event;
+  }
+}
+
+void Executive::FlushEvents() noexcept {
+  size_t sent = 0;
+  while (sent < n_unsent_ && events_.try_push(unsent_[sent])) ++sent;
+  std::copy(unsent_.begin() + static_cast<std::ptrdiff_t>(sent), unsent_.begin() + static_cast<std::ptrdiff_t>(n_unsent_), unsent_.begin());
+  n_unsent_ -= sent;
+}
+
+void Executive::ServeMailbox(uint64_t cycle) noexcept {
+  if (reply_pending_) return;  // one request at a time; a shadow phase spans cycles
+  RtRequestMessage request{};
+  if (!mailbox_.TryReceive(request)) return;
+  current_ = request;
+  reply_ = RtReplyMessage{};
+  reply_.effective_cycle = cycle;
+  reply_.result = CommandResult::kOk;
+  switch (request.kind) {
+    case RtRequestMessage::kTimingReset:
+      timing_.wake_latency.Reset();
+      timing_.sample_age.Reset();
+      timing_.controller_time.Reset();
+      timing_.cycle_time.Reset();
+      timing_.reset_cycle.store(cycle, std::memory_order_relaxed);
+      mailbox_.Reply(reply_);
+      return;
+    case RtRequestMessage::kReference: {
+      const uint32_t n = std::min(request.n_values, rig_.n_r);
+      ramp_cycles_ = static_cast<uint64_t>(std::llround(request.ramp_s * config_.executive.rate_hz));
+      ramp_start_cycle_ = cycle;
+      for (uint32_t i = 0; i < n; ++i) {
+        ramp_from_[i] = reference_[i];
+        ramp_to_[i] = request.values[i];
+        if (ramp_cycles_ == 0) reference_[i] = request.values[i];
+      }
+      mailbox_.Reply(reply_);
+      return;
+    }
+    case RtRequestMessage::kReset:
+      fault_latched_ = false;
+      activated_ = false;  // bumpless restart from the safe output at the next good cycle
+      mailbox_.Reply(reply_);
+      return;
+    case RtRequestMessage::kSwap:
+    case RtRequestMessage::kShadow:
+      CloseWindows(cycle);  // a new request accepts what the last one committed
+      candidate_ = request.candidate;
+      candidate_slot_rt_ = request.candidate_slot;
+      shadow_remaining_ = request.shadow_cycles;
+      commit_after_shadow_ = request.kind == RtRequestMessage::kSwap;
+      std::fill(std::begin(shadow_sum_sq_), std::end(shadow_sum_sq_), 0.0);
+      if (shadow_remaining_ > 0) {
+        candidate_slot_.store(candidate_slot_rt_, std::memory_order_release);
+        reply_pending_ = true;  // answered when the shadow phase ends
+      } else {
+        pending_commit_ = true;  // committed in this cycle's control step
+      }
+      return;
+    case RtRequestMessage::kParams:
+      CloseWindows(cycle);
+      reply_pending_ = true;  // applied, and answered, in this cycle's control step
+      return;
+  }
+}
+
+void Executive::CloseWindows(uint64_t cycle) noexcept {
+  if (previous_ != nullptr) {
+    PostEvent({RtEvent::kRetire, cycle, Reason::kNone, previous_, nullptr});
+    previous_ = nullptr;
+    previous_slot_rt_ = kNoSlot;
+  }
+  if (rollback_block_ != nullptr) {
+    PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kNone, active_, rollback_block_});
+    rollback_block_ = nullptr;
+  }
+}
+
+bool Executive::OutputHealthy(rl_status status, const double* u, int64_t took_ns, const double* y, Reason* reason) const noexcept {
+  if (status != RL_OK) {
+    *reason = Reason::kError;
+    return false;
+  }
+  for (uint32_t i = 0; i < rig_.n_u; ++i) {
+    if (!std::isfinite(u[i])) {
+      *reason = Reason::kNonFinite;
+      return false;
+    }
+  }
+  if (budget_ns_ > 0 && took_ns > budget_ns_) {
+    *reason = Reason::kBudget;
+    return false;
+  }
+  for (uint32_t i = 0; i < rig_.n_y; ++i) {
+    if (y[i] < output_min_[i] || y[i] > output_max_[i]) {
+      *reason = Reason::kEnvelope;
+      return false;
+    }
+  }
+  return true;
+}
+
+bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) noexcept {
+  const uint32_t n_u = rig_.n_u;
+  const rl_seed seed{in.y, in.r, last_u_};
+  // Commit: the candidate takes over in this very cycle, seeded where the rig is.
+  if (pending_commit_) {
+    pending_commit_ = false;
+    previous_ = active_;
+    previous_slot_rt_ = active_slot_rt_;
+    active_ = candidate_;
+    active_slot_rt_ = candidate_slot_rt_;
+    candidate_ = nullptr;
+    candidate_slot_rt_ = kNoSlot;
+    active_slot_.store(active_slot_rt_, std::memory_order_release);
+    candidate_slot_.store(kNoSlot, std::memory_order_release);
+    activated_ = false;
+    rollback_until_cycle_ = cycle + window_cycles_;
+    stats_.swaps.store(stats_.swaps.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    reply_.effective_cycle = cycle;
+    reply_.result = CommandResult::kOk;
+    mailbox_.Reply(reply_);
+    reply_pending_ = false;
+  }
+  if (!activated_) activated_ = active_->Activate(seed) == RL_OK;
+  // Live parameters: exchanged in at this boundary, the old ones kept for the rollback window.
+  if (reply_pending_ && current_.kind == RtRequestMessage::kParams) {
+    active_->ApplyParams(current_.block, seed);
+    rollback_block_ = current_.block;
+    params_rollback_until_cycle_ = cycle + window_cycles_;
+    reply_.effective_cycle = cycle;
+    mailbox_.Reply(reply_);
+    reply_pending_ = false;
+  }
+
+  rl_update_out out{u};
+  int64_t t0 = MonotonicNowNs();
+  rl_status st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
+  int64_t took = MonotonicNowNs() - t0;
+  timing_.controller_time.Record(took);
+  Reason reason = Reason::kNone;
+  bool healthy = OutputHealthy(st, u, took, in.y, &reason);
+
+  // Automatic rollback inside the window: the previous controller (or parameters) takes the rig
+  // back in the same cycle, so no cycle goes without a controller.
+  if (!healthy && previous_ != nullptr) {
+    ControllerInstance* failed = active_;
+    active_ = previous_;
+    active_slot_rt_ = previous_slot_rt_;
+    previous_ = nullptr;
+    previous_slot_rt_ = kNoSlot;
+    active_slot_.store(active_slot_rt_, std::memory_order_release);
+    PostEvent({RtEvent::kRolledBack, cycle, reason, failed, nullptr});
+    PostEvent({RtEvent::kRetire, cycle, reason, failed, nullptr});
+    stats_.rollbacks.store(stats_.rollbacks.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    activated_ = active_->Activate(seed) == RL_OK;
+    t0 = MonotonicNowNs();
+    st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
+    took = MonotonicNowNs() - t0;
+    healthy = OutputHealthy(st, u, took, in.y, &reason);
+  } else if (!healthy && rollback_block_ != nullptr) {
+    active_->ApplyParams(rollback_block_, seed);  // the old parameters back
+    PostEvent({RtEvent::kParamsRolledBack, cycle, reason, active_, nullptr});
+    PostEvent({RtEvent::kReleaseBlock, cycle, reason, active_, rollback_block_});
+    rollback_block_ = nullptr;
+    stats_.rollbacks.store(stats_.rollbacks.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    t0 = MonotonicNowNs();
+    st = active_->Update(in, out);
+    took = MonotonicNowNs() - t0;
+    healthy = OutputHealthy(st, u, took, in.y, &reason);
+  }
+  // Windows closing: the previous controller and parameters are retired off the RT thread.
+  if ((previous_ != nullptr && cycle >= rollback_until_cycle_) || (rollback_block_ != nullptr && cycle >= params_rollback_until_cycle_)) {
+    CloseWindows(cycle);
+  }
+
+  // Shadow: the candidate runs on the same inputs, its output compared and never applied.
+  if (candidate_ != nullptr && shadow_remaining_ > 0) {
+    double shadow_u[ipc::kMaxChannels];
+    rl_update_out shadow_out{shadow_u};
+    const bool first = shadow_remaining_ == current_.shadow_cycles;
+    const rl_status cst = first ? candidate_->Activate(seed) : RL_OK;
+    const int64_t c0 = MonotonicNowNs();
+    const rl_status cs = cst == RL_OK ? candidate_->Update(in, shadow_out) : cst;
+    Reason creason = Reason::kNone;
+    if (!OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, in.y, &creason)) {
+      reply_.result = CommandResult::kRefused;
+      reply_.reason = creason;
+      reply_.effective_cycle = 0;
+      reply_.shadow_cycles = current_.shadow_cycles - shadow_remaining_;
+      PostEvent({RtEvent::kRetire, cycle, creason, candidate_, nullptr});
+      candidate_ = nullptr;
+      candidate_slot_.store(kNoSlot, std::memory_order_release);
+      shadow_remaining_ = 0;
+      mailbox_.Reply(reply_);
+      reply_pending_ = false;
+    } else {
+      for (uint32_t i = 0; i < n_u; ++i) {
+        const double d = shadow_u[i] - (healthy ? u[i] : safe_u_[i]);
+        reply_.max_abs_diff[i] = std::max(reply_.max_abs_diff[i], std::abs(d));
+        shadow_sum_sq_[i] += d * d;
+      }
+      if (--shadow_remaining_ == 0) {
+        reply_.shadow_cycles = current_.shadow_cycles;
+        for (uint32_t i = 0; i < n_u; ++i) reply_.rms_diff[i] = std::sqrt(shadow_sum_sq_[i] / static_cast<double>(current_.shadow_cycles));
+        if (commit_after_shadow_) {
+          pending_commit_ = true;  // next cycle's boundary
+        } else {
+          PostEvent({RtEvent::kRetire, cycle, Reason::kNone, candidate_, nullptr});
+          candidate_ = nullptr;
+          candidate_slot_.store(kNoSlot, std::memory_order_release);
+          reply_.effective_cycle = cycle;
+          mailbox_.Reply(reply_);
+          reply_pending_ = false;
+        }
+      }
+    }
+  }
+
+  if (!healthy && (reason == Reason::kBudget || reason == Reason::kEnvelope)) {
+    // Outside a rollback window these are counted, not faults: the safety supervisor of the
+    // reliability issue decides what they mean for a running controller.
+    stats_.budget_or_envelope.store(stats_.budget_or_envelope.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    healthy = true;
+  }
+  if (!healthy) {
+    // A controller fault outside any window: latched until `rotorlab reset` (issue 10 widens this).
+    fault_latched_ = true;
+    activated_ = false;
+    last_reason_.store(static_cast<uint8_t>(reason), std::memory_order_relaxed);
+    PostEvent({RtEvent::kFault, cycle, reason, nullptr, nullptr});
+    return false;
+  }
+  return true;
 }
 
 void Executive::RtLoop() noexcept {
@@ -152,7 +398,6 @@ void Executive::RtLoop() noexcept {
   uint64_t last_seq = 0;
   int64_t last_fresh_ns = 0;
   bool have_sample = false;
-  bool active = false;
   int64_t prev_wake_ns = 0;
   uint64_t cycle = 0;
   uint64_t missed_samples = 0;
@@ -171,11 +416,9 @@ void Executive::RtLoop() noexcept {
       }
       wake.woke_ns = MonotonicNowNs();
     }
-    ++cycle;
-    // 0. A request from the command thread takes effect here, at the cycle boundary.
-    ServeMailbox(cycle);
     // 1. The newest sample; fresh only if its sequence number advanced (a still rig repeats values).
-    if (sensor_sub_->TakeNewest(sample) && sample.seq != last_seq && sample.n >= n_y) {
+    const bool fresh = sensor_sub_->TakeNewest(sample) && sample.seq != last_seq && sample.n >= n_y;
+    if (fresh) {
       last_seq = sample.seq;
       last_fresh_ns = wake.woke_ns;
       have_sample = true;
@@ -183,40 +426,40 @@ void Executive::RtLoop() noexcept {
     } else if (lockstep) {
       continue;  // nothing new (a repeated wake-up): no cycle, no command
     }
+    ++cycle;
+    // 0. A request from the command thread takes effect here, at the cycle boundary.
+    FlushEvents();
+    ServeMailbox(cycle);
+    if (ramp_cycles_ > 0) {
+      const double a = std::min(1.0, static_cast<double>(cycle - ramp_start_cycle_) / static_cast<double>(ramp_cycles_));
+      for (uint32_t i = 0; i < n_r; ++i) reference_[i] = ramp_from_[i] + a * (ramp_to_[i] - ramp_from_[i]);
+      if (a >= 1.0) ramp_cycles_ = 0;
+    }
     // In lockstep the loop runs on the simulator's clock: the sample's time, the nominal period.
     const int64_t t_ns = lockstep ? sample.t_sample_ns : wake.woke_ns - start_ns_;
     const bool stale = !have_sample || (!lockstep && wake.woke_ns - last_fresh_ns > stale_after_ns);
     bool finite_y = true;
     for (uint32_t i = 0; i < n_y; ++i) finite_y = finite_y && std::isfinite(sample.y[i]);
 
-    // 2. Controller, or the safe output when the sensor data cannot be trusted.
+    // 2. Controller, or the safe output when the sensor data or the controller cannot be trusted.
     double u[ipc::kMaxChannels];
     Safety safety = Safety::kOk;
     if (stale || !finite_y) {
       safety = !have_sample ? Safety::kWaitingForSensor : stale ? Safety::kSensorStale : Safety::kSensorInvalid;
       std::copy_n(safe_u_, n_u, u);
-      active = false;  // re-activate (bumpless) once samples are fresh again
+      activated_ = false;  // re-activate (bumpless) once samples are fresh again
       stats_.stale_cycles.store(stats_.stale_cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    } else if (fault_latched_) {
+      safety = Safety::kControllerFault;
+      std::copy_n(safe_u_, n_u, u);
     } else {
-      if (!active) {
-        const rl_seed seed{sample.y, reference_, last_u_};
-        active = controller_->Activate(seed) == RL_OK;
-      }
       const double nominal_s = 1e-9 * static_cast<double>(period_ns);
       const double measured_s = prev_wake_ns > 0 && !lockstep ? 1e-9 * static_cast<double>(wake.woke_ns - prev_wake_ns) : nominal_s;
       // dt clamped before the math (style.md habit 11): a late wake-up must not kick the integrators.
-      const rl_update_in in{cycle, NsToSeconds(t_ns), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s),
-                            sample.y, reference_};
-      rl_update_out out{u};
-      const int64_t controller_start_ns = MonotonicNowNs();
-      const rl_status st = active ? controller_->Update(in, out) : RL_ERR_INTERNAL;
-      timing_.controller_time.Record(MonotonicNowNs() - controller_start_ns);
-      bool finite_u = st == RL_OK;
-      for (uint32_t i = 0; i < n_u; ++i) finite_u = finite_u && std::isfinite(u[i]);
-      if (!finite_u) {
+      const rl_update_in in{cycle, NsToSeconds(t_ns), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s), sample.y, reference_};
+      if (!ControlStep(cycle, in, u)) {
         safety = Safety::kControllerFault;
         std::copy_n(safe_u_, n_u, u);
-        active = false;
       }
     }
     // 3. Safety envelope: actuator limits.
@@ -225,6 +468,7 @@ void Executive::RtLoop() noexcept {
     // 4. Publish.
     PublishCommand(u, last_seq, safety == Safety::kOk ? ipc::kCommandNone : ipc::kCommandSafe);
     std::copy_n(u, n_u, last_u_);
+    std::copy_n(sample.y, n_y, last_y_);
 
     // 5. Telemetry record (drop and count when the ring is full).
     TelemetryRecord rec;
@@ -234,6 +478,7 @@ void Executive::RtLoop() noexcept {
     rec.n_r = static_cast<uint8_t>(n_r);
     rec.n_u = static_cast<uint8_t>(n_u);
     rec.safety = safety;
+    rec.controller_slot = static_cast<uint8_t>(active_slot_rt_);
     std::copy_n(sample.y, n_y, rec.y);
     std::copy_n(reference_, n_r, rec.r);
     std::copy_n(u, n_u, rec.u);
@@ -247,13 +492,29 @@ void Executive::RtLoop() noexcept {
     if (!lockstep && have_sample) timing_.sample_age.Record(wake.woke_ns - sample.t_sample_ns);
     timing_.cycle_time.Record(end_ns - wake.woke_ns);
     stats_.cycle.store(cycle, std::memory_order_relaxed);
+    stats_.commands.store(command_seq_, std::memory_order_relaxed);
     stats_.overruns.store(timer.overruns(), std::memory_order_relaxed);
     if (timer_mode) stats_.missed.store(timer.missed_boundaries(), std::memory_order_relaxed);
     stats_.safety.store(static_cast<uint8_t>(safety), std::memory_order_relaxed);
     prev_wake_ns = wake.woke_ns;
   }
-  // Stopping: the rig's safe output, marked final, so the driver knows no command follows.
+  // Stopping: the rig's safe output, marked final, so the driver knows no command follows. Any
+  // candidate or warm previous controller goes back for destruction.
   PublishCommand(safe_u_, last_seq, ipc::kCommandSafe | ipc::kCommandFinal);
+  if (reply_pending_) {
+    reply_.result = CommandResult::kRefused;
+    reply_.reason = Reason::kAborted;
+    reply_.effective_cycle = 0;
+    mailbox_.Reply(reply_);
+    reply_pending_ = false;
+    if (current_.kind == RtRequestMessage::kParams) PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kAborted, active_, current_.block});
+  }
+  if (candidate_ != nullptr) PostEvent({RtEvent::kRetire, cycle, Reason::kAborted, candidate_, nullptr});
+  if (previous_ != nullptr) PostEvent({RtEvent::kRetire, cycle, Reason::kNone, previous_, nullptr});
+  if (rollback_block_ != nullptr) PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kNone, active_, rollback_block_});
+  candidate_ = previous_ = nullptr;
+  rollback_block_ = nullptr;
+  FlushEvents();
   stats_.running.store(false, std::memory_order_relaxed);
 }
 

@@ -1,9 +1,11 @@
 #include "rotorlab/daemon/plugin_host.hpp"
 
 #include <dlfcn.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <filesystem>
 #include <stdexcept>
 
@@ -18,68 +20,10 @@ bool IsPluginName(const std::string& name) {
   return true;
 }
 
-}  // namespace
-
-std::string DefaultPluginDir() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return "lib/rotorlab/plugins";
-  return (exe.parent_path().parent_path() / "lib" / "rotorlab" / "plugins").string();
-}
-
-PluginLibrary::PluginLibrary(const std::string& plugin_dir, const std::string& plugin_name) {
-  // A plugin is named, never given as a path, so nothing outside the plugin directory loads.
-  if (!IsPluginName(plugin_name)) throw std::runtime_error("plugin name '" + plugin_name + "' is not of [a-z0-9_-]");
-  path_ = (std::filesystem::path(plugin_dir) / ("librotorlab_" + plugin_name + ".so")).string();
-  if (!std::filesystem::exists(path_)) {
-    throw std::runtime_error("plugin '" + plugin_name + "': no file " + path_ + " (plugin directory " + plugin_dir + ")");
-  }
-  handle_ = dlopen(path_.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle_ == nullptr) throw std::runtime_error("plugin '" + plugin_name + "': dlopen failed: " + dlerror());
-  auto* entry = reinterpret_cast<rl_plugin_entry_fn>(dlsym(handle_, RL_PLUGIN_ENTRY_SYMBOL));
-  if (entry == nullptr) {
-    dlclose(handle_);
-    throw std::runtime_error("plugin '" + plugin_name + "': " + path_ + " does not export " + RL_PLUGIN_ENTRY_SYMBOL);
-  }
-  table_ = entry();
-  std::string problem;
-  if (table_ == nullptr) problem = "entry returned no table";
-  else if (table_->abi_version != RL_PLUGIN_ABI_VERSION)
-    problem = "ABI version " + std::to_string(table_->abi_version) + ", this rotorlabd speaks " + std::to_string(RL_PLUGIN_ABI_VERSION);
-  else if (table_->struct_size < sizeof(rl_plugin_v1)) problem = "function table is truncated";
-  else if (!table_->create || !table_->configure || !table_->activate || !table_->update || !table_->deactivate || !table_->destroy)
-    problem = "function table has null entries";
-  if (!problem.empty()) {
-    dlclose(handle_);
-    throw std::runtime_error("plugin '" + plugin_name + "' (" + path_ + "): " + problem);
-  }
-}
-
-PluginLibrary::~PluginLibrary() {
-  if (handle_ != nullptr) dlclose(handle_);
-}
-
-ControllerInstance::ControllerInstance(const PluginLibrary& library, const RigShape& rig, const config::ControllerConfig& config)
-    : table_(&library.table()), name_(config.name), rig_(rig) {
-  const auto check = [&](const char* what, uint32_t wanted, uint32_t have) {
-    if (wanted != 0 && wanted != have) {
-      throw std::runtime_error("controller '" + config.name + "' (plugin " + table_->name + ") needs " + std::to_string(wanted) + " " +
-                               what + ", rig '" + rig.rig_name + "' has " + std::to_string(have));
-    }
-  };
-  check("outputs", table_->n_y, rig.n_y);
-  check("references", table_->n_r, rig.n_r);
-  check("inputs", table_->n_u, rig.n_u);
-
-  const rl_rig_info info{rig_.rig_name.c_str(), rig_.plant.c_str(), rig_.n_y, rig_.n_r, rig_.n_u, rig_.period_s, rig_.u_min.data(), rig_.u_max.data()};
-  std::array<char, 512> err{};
-  instance_ = table_->create(&info, err.data(), err.size());
-  if (instance_ == nullptr) throw std::runtime_error("controller '" + config.name + "': create failed: " + err.data());
-
-  // The parameter block the plugin sees points into config, which outlives this call.
+std::vector<rl_param> ToAbi(const std::vector<Setting>& settings) {
   std::vector<rl_param> params;
-  params.reserve(config.params.size());
-  for (const auto& p : config.params) {
+  params.reserve(settings.size());
+  for (const auto& p : settings) {
     rl_param c{};
     c.key = p.key.c_str();
     if (const auto* d = std::get_if<double>(&p.value)) {
@@ -98,7 +42,111 @@ ControllerInstance::ControllerInstance(const PluginLibrary& library, const RigSh
     }
     params.push_back(c);
   }
-  const rl_status st = table_->configure(instance_, params.data(), params.size(), err.data(), err.size());
+  return params;
+}
+
+std::atomic<uint64_t> g_copies{0};
+
+}  // namespace
+
+std::string DefaultPluginDir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "lib/rotorlab/plugins";
+  return (exe.parent_path().parent_path() / "lib" / "rotorlab" / "plugins").string();
+}
+
+PluginLibrary::PluginLibrary(const std::string& source, const std::string& private_dir, const std::string& plugin_name) : source_(source) {
+  // dlopen the copy, never the file itself: a rebuilt .so (same path) must load as a new library.
+  const std::string copy = private_dir + "/librotorlab_" + plugin_name + "." + std::to_string(++g_copies) + ".so";
+  std::error_code ec;
+  std::filesystem::copy_file(source, copy, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw std::runtime_error("plugin '" + plugin_name + "': cannot copy " + source + " to " + copy + ": " + ec.message());
+  handle_ = dlopen(copy.c_str(), RTLD_NOW | RTLD_LOCAL);
+  const std::string dl_error = handle_ == nullptr ? dlerror() : "";
+  std::filesystem::remove(copy, ec);  // mapped (or failed): the copy is no longer needed
+  if (handle_ == nullptr) throw std::runtime_error("plugin '" + plugin_name + "' (" + source + "): dlopen failed: " + dl_error);
+  auto* entry = reinterpret_cast<rl_plugin_entry_fn>(dlsym(handle_, RL_PLUGIN_ENTRY_SYMBOL));
+  std::string problem;
+  if (entry == nullptr) {
+    problem = dlsym(handle_, "rotorlab_plugin_entry_v1") != nullptr
+                  ? "exports the ABI 1 entry rotorlab_plugin_entry_v1; rebuild it against this rotorlab (ABI " +
+                        std::to_string(RL_PLUGIN_ABI_VERSION) + ")"
+                  : std::string("does not export ") + RL_PLUGIN_ENTRY_SYMBOL;
+  } else {
+    table_ = entry();
+    if (table_ == nullptr) problem = "entry returned no table";
+    else if (table_->abi_version != RL_PLUGIN_ABI_VERSION)
+      problem = "ABI version " + std::to_string(table_->abi_version) + ", this rotorlabd speaks " + std::to_string(RL_PLUGIN_ABI_VERSION);
+    else if (table_->struct_size < sizeof(rl_plugin)) problem = "function table is truncated";
+    else if (!table_->create || !table_->configure || !table_->activate || !table_->update || !table_->deactivate || !table_->destroy)
+      problem = "function table has null entries";
+    else if ((table_->prepare_params == nullptr) != (table_->apply_params == nullptr) ||
+             (table_->prepare_params == nullptr) != (table_->release_params == nullptr))
+      problem = "prepare_params, apply_params and release_params must be all set or all null";
+    else if (table_->name == nullptr || table_->version == nullptr) problem = "table has no name or version";
+    else if (table_->n_schema > 0 && table_->schema == nullptr) problem = "schema count without a schema";
+  }
+  if (!problem.empty()) {
+    dlclose(handle_);
+    handle_ = nullptr;
+    throw std::runtime_error("plugin '" + plugin_name + "' (" + source + "): " + problem);
+  }
+}
+
+PluginLibrary::~PluginLibrary() {
+  if (handle_ != nullptr) dlclose(handle_);
+}
+
+PluginLoader::PluginLoader(std::string plugin_dir) : plugin_dir_(std::move(plugin_dir)) {
+  std::string templ = "/tmp/rotorlabd-plugins-XXXXXX";
+  if (mkdtemp(templ.data()) == nullptr) throw std::runtime_error("cannot create a private plugin directory under /tmp");
+  private_dir_ = templ;
+}
+
+PluginLoader::~PluginLoader() {
+  std::error_code ec;
+  std::filesystem::remove_all(private_dir_, ec);
+}
+
+std::shared_ptr<PluginLibrary> PluginLoader::Load(const std::string& plugin_name) {
+  // A plugin is named, never given as a path, so nothing outside the plugin directory loads.
+  if (!IsPluginName(plugin_name)) throw std::runtime_error("plugin name '" + plugin_name + "' is not of [a-z0-9_-]");
+  const std::string source = (std::filesystem::path(plugin_dir_) / ("librotorlab_" + plugin_name + ".so")).string();
+  struct stat st {};
+  if (stat(source.c_str(), &st) != 0) {
+    throw std::runtime_error("plugin '" + plugin_name + "': no file " + source + " (plugin directory " + plugin_dir_ + ")");
+  }
+  const int64_t mtime_ns = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
+  Entry& entry = cache_[plugin_name];
+  if (auto cached = entry.library.lock(); cached && entry.mtime_ns == mtime_ns && entry.size == static_cast<uint64_t>(st.st_size)) {
+    return cached;
+  }
+  auto library = std::make_shared<PluginLibrary>(source, private_dir_, plugin_name);
+  entry = {mtime_ns, static_cast<uint64_t>(st.st_size), library};
+  return library;
+}
+
+ControllerInstance::ControllerInstance(std::shared_ptr<PluginLibrary> library, const RigShape& rig, const config::ControllerConfig& config,
+                                       const std::vector<Setting>* params)
+    : library_(std::move(library)), table_(&library_->table()), name_(config.name), plugin_(config.plugin),
+      params_(params != nullptr ? *params : config.params), rig_(rig) {
+  const auto check = [&](const char* what, uint32_t wanted, uint32_t have) {
+    if (wanted != 0 && wanted != have) {
+      throw std::runtime_error("controller '" + config.name + "' (plugin " + table_->name + ") needs " + std::to_string(wanted) + " " +
+                               what + ", rig '" + rig.rig_name + "' has " + std::to_string(have));
+    }
+  };
+  check("outputs", table_->n_y, rig.n_y);
+  check("references", table_->n_r, rig.n_r);
+  check("inputs", table_->n_u, rig.n_u);
+
+  const rl_rig_info info{rig_.rig_name.c_str(), rig_.plant.c_str(), rig_.n_y, rig_.n_r, rig_.n_u, rig_.period_s, rig_.u_min.data(), rig_.u_max.data()};
+  std::array<char, 512> err{};
+  instance_ = table_->create(&info, err.data(), err.size());
+  if (instance_ == nullptr) throw std::runtime_error("controller '" + config.name + "': create failed: " + err.data());
+  const std::vector<rl_param> abi = ToAbi(params_);
+  const rl_status st = table_->configure(instance_, abi.data(), abi.size(), err.data(), err.size());
   if (st != RL_OK) {
     table_->destroy(instance_);
     instance_ = nullptr;
@@ -108,6 +156,15 @@ ControllerInstance::ControllerInstance(const PluginLibrary& library, const RigSh
 
 ControllerInstance::~ControllerInstance() {
   if (instance_ != nullptr) table_->destroy(instance_);
+}
+
+rl_param_block* ControllerInstance::PrepareParams(const std::vector<Setting>& params) {
+  if (table_->prepare_params == nullptr) throw std::runtime_error("controller '" + name_ + "' (plugin " + plugin_ + ") does not take live parameters");
+  const std::vector<rl_param> abi = ToAbi(params);
+  std::array<char, 512> err{};
+  rl_param_block* block = table_->prepare_params(instance_, abi.data(), abi.size(), err.data(), err.size());
+  if (block == nullptr) throw std::runtime_error("controller '" + name_ + "': parameters refused: " + err.data());
+  return block;
 }
 
 }  // namespace rotorlab::daemon

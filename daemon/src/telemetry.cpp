@@ -1,6 +1,7 @@
 // The telemetry thread: drains the RT ring, publishes decimated State and periodic Status.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -25,13 +26,19 @@ void Executive::TelemetryThreadMain() {
   const auto status_period = std::chrono::duration<double, std::milli>(config_.telemetry.status_period_ms);
   auto next_status = std::chrono::steady_clock::now();
   Safety last_safety = Safety::kWaitingForSensor;
-  const std::string controller_name = controller_->name();
 
   auto publish_status = [&](const char* mode) {
     rotorlab_msg_Status st{};
     ipc::CopyString(st.rig, config_.rig.name);
     ipc::CopyString(st.mode, mode);
-    ipc::CopyString(st.controller, controller_name);
+    ipc::CopyString(st.controller, names_[active_slot_.load(std::memory_order_acquire)].data());
+    const uint32_t candidate = candidate_slot_.load(std::memory_order_acquire);
+    ipc::CopyString(st.candidate, candidate == kNoSlot ? "" : names_[candidate].data());
+    st.param_version = param_version_.load();
+    st.swaps = stats_.swaps.load();
+    st.rollbacks = stats_.rollbacks.load();
+    static constexpr const char* kReasons[] = {"", "non_finite_output", "controller_error", "time_budget", "envelope", "aborted"};
+    ipc::CopyString(st.fault, kReasons[std::min<size_t>(last_reason_.load(), 5)]);
     ipc::CopyString(st.safety, SafetyName(static_cast<Safety>(stats_.safety.load())));
     st.cycle = stats_.cycle.load();
     st.uptime_s = NsToSeconds(MonotonicNowNs() - start_ns_);
@@ -77,7 +84,7 @@ void Executive::TelemetryThreadMain() {
       ipc::BindSequence(s.y, rec.y, rec.n_y);
       ipc::BindSequence(s.r, rec.r, rec.n_r);
       ipc::BindSequence(s.u, rec.u, rec.n_u);
-      ipc::CopyString(s.controller, controller_name);
+      ipc::CopyString(s.controller, names_[rec.controller_slot % kSlots].data());
       (void)state_writer_->Write(&s);
     }
     if (std::chrono::steady_clock::now() >= next_status) {

@@ -1,6 +1,8 @@
 // Plugin shell of TrmsPidLaw: parameters in, ABI calls through. Realtime-safe where the ABI says.
 #include <cmath>
+#include <memory>
 #include <optional>
+#include <utility>
 
 #include "rotorlab/plugin.hpp"
 #include "trms_pid_law.hpp"
@@ -30,11 +32,48 @@ PidGains ReadGains(ParamSet& p, const std::string& axis, const PidGains& default
   return g;
 }
 
+// The parameters, as `rotorlab params` shows them (kept in step with ReadConfig by the unit test).
+constexpr rl_param_schema kSchema[] = {
+    {"kp_az", RL_PARAM_NUMBER, "drive units/rad", -100, 100, 1.5, nullptr, nullptr, "azimuth proportional gain"},
+    {"ki_az", RL_PARAM_NUMBER, "drive units/(rad s)", -100, 100, 0.6, nullptr, nullptr, "azimuth integral gain"},
+    {"kd_az", RL_PARAM_NUMBER, "drive units s/rad", -100, 100, 1.5, nullptr, nullptr, "azimuth derivative gain"},
+    {"tf_az", RL_PARAM_NUMBER, "s", 1e-4, 10, 0.05, nullptr, nullptr, "azimuth derivative filter time constant"},
+    {"tt_az", RL_PARAM_NUMBER, "s", 1e-3, 100, 1.0, nullptr, nullptr, "azimuth back-calculation tracking time constant"},
+    {"kp_el", RL_PARAM_NUMBER, "drive units/rad", -100, 100, 1.0, nullptr, nullptr, "elevation proportional gain"},
+    {"ki_el", RL_PARAM_NUMBER, "drive units/(rad s)", -100, 100, 0.4, nullptr, nullptr, "elevation integral gain"},
+    {"kd_el", RL_PARAM_NUMBER, "drive units s/rad", -100, 100, 1.8, nullptr, nullptr, "elevation derivative gain"},
+    {"tf_el", RL_PARAM_NUMBER, "s", 1e-4, 10, 0.05, nullptr, nullptr, "elevation derivative filter time constant"},
+    {"tt_el", RL_PARAM_NUMBER, "s", 1e-3, 100, 1.0, nullptr, nullptr, "elevation back-calculation tracking time constant"},
+    {"lead_az", RL_PARAM_NUMBER, "s", 0, 100, 0.3842, nullptr, nullptr, "azimuth lead zero (the tail motor's T_tr)"},
+    {"lag_az", RL_PARAM_NUMBER, "s", 1e-3, 100, 0.05, nullptr, nullptr, "azimuth lead pole"},
+    {"lead_el", RL_PARAM_NUMBER, "s", 0, 100, 1.432, nullptr, nullptr, "elevation lead zero (the main motor's T_mr)"},
+    {"lag_el", RL_PARAM_NUMBER, "s", 1e-3, 100, 0.1, nullptr, nullptr, "elevation lead pole"},
+    {"anti_windup", RL_PARAM_STRING, "", 0, 0, 0, "conditional", "none|conditional|back_calculation", "integrator anti-windup"},
+    {"trim_feedforward", RL_PARAM_BOOL, "", 0, 0, 1, nullptr, nullptr, "add the hover trim u_v*(r_el) to the main input"},
+    {"printed_main_polynomial", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "trim with the thesis' printed omega_m"},
+};
+
+// A prepared parameter set: a whole new control law, swapped in at a cycle boundary.
+struct LawBlock final : rotorlab::plugin::ParamBlock {
+  explicit LawBlock(const rotorlab::plugins::TrmsPidConfig& cfg) : law(cfg) {}
+  rotorlab::plugins::TrmsPidLaw law;
+};
+
 class TrmsPidPlugin final : public rotorlab::plugin::Controller {
  public:
   using Controller::Controller;
 
-  void Configure(ParamSet& p) override {
+  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
+
+  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
+
+  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
+    std::swap(*law_, static_cast<LawBlock&>(block).law);  // values only: no allocation
+    (void)Activate(seed);                                  // the new gains start where the rig is
+  }
+
+ private:
+  rotorlab::plugins::TrmsPidConfig ReadConfig(ParamSet& p) const {
     rotorlab::plugins::TrmsPidConfig cfg;
     const AntiWindup aw = ParseAntiWindup(p.String("anti_windup", "conditional", {"none", "conditional", "back_calculation"}));
     // Actuator limits come from the rig (main = input 0, tail = input 1).
@@ -47,9 +86,10 @@ class TrmsPidPlugin final : public rotorlab::plugin::Controller {
     cfg.trim_feedforward = p.Bool("trim_feedforward", true);
     cfg.plant.printed_main_polynomial = p.Bool("printed_main_polynomial", false);
     cfg.plant.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
-    law_.emplace(cfg);
+    return cfg;
   }
 
+ public:
   rl_status Activate(const rl_seed& seed) noexcept override {
     law_->Activate({seed.y[0], seed.y[1]}, {seed.r[0], seed.r[1]}, {seed.u_last[0], seed.u_last[1]});
     return RL_OK;
@@ -68,4 +108,4 @@ class TrmsPidPlugin final : public rotorlab::plugin::Controller {
 
 }  // namespace
 
-ROTORLAB_EXPORT_CONTROLLER(TrmsPidPlugin, "trms_pid", "0.1.0", 2, 2, 2)
+ROTORLAB_EXPORT_CONTROLLER(TrmsPidPlugin, "trms_pid", "0.2.0", 2, 2, 2, kSchema)

@@ -107,7 +107,7 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
       });
     }
     EXPECT_EQ(result, 1);  // CommandResult::kUnknownVerb
-    EXPECT_NE(message.find("unknown verb \"fly\" (known: timing_reset)"), std::string::npos) << message;
+    EXPECT_NE(message.find("unknown verb \"fly\" (known: swap, shadow, reference, params"), std::string::npos) << message;
   }
   daemon.Signal(SIGTERM);
   EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();

@@ -30,6 +30,7 @@ struct RigConfig {
   std::string plant = "trms";     ///< trms | ce150 | quadrotor; its options are in the table of that name
   std::vector<double> reference;  ///< initial setpoint, one per output (empty: zeros) [output units]
   std::string controller;         ///< active at start; one of [controllers.*]
+  std::vector<double> output_min, output_max;  ///< the outputs' envelope (empty: none) [output units]
   int line = 0, reference_line = 0;
 };
 
@@ -38,6 +39,8 @@ struct ExecutiveConfig {
   std::string timing = "timer";    ///< timer | sensor | lockstep (design.md §1)
   std::string plugin_dir;          ///< empty: <dir of rotorlabd>/../lib/rotorlab/plugins
   double sensor_timeout_ms = 50.0; ///< no fresh sample for this long → safe output
+  double controller_budget_us = 0.0;  ///< max update() time before a rollback; 0 = one period
+  double rollback_window_ms = 2000.0; ///< how long a swapped-out controller stays warm
 };
 
 struct RtConfig {

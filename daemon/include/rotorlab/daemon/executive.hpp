@@ -1,19 +1,35 @@
 #pragma once
-// rotorlabd's periodic executive (design.md §1): one RT thread per rig that, every period, waits
-// for the absolute deadline, takes the newest sensor sample, checks its freshness, runs the
-// active controller, applies the actuator limits and a NaN guard, publishes the command and pushes
-// a telemetry record. A non-RT telemetry thread publishes State/Status over DDS.
+// rotorlabd's periodic executive (design.md §1, §3, §5): one RT thread per rig that, every cycle,
+// serves the command mailbox, takes the newest sensor sample, checks its freshness, runs the
+// active controller (and a shadow candidate, if any), applies the safety checks and actuator
+// limits, publishes the command and pushes a telemetry record. Around it, non-RT threads: the
+// telemetry thread (State/Status over DDS) and the command thread (Command/CommandReply over DDS,
+// plugin loading, hot swap preparation, destruction of retired controllers).
 //
-// Construction and Run() are not realtime-safe; RtLoop() is the RT thread body and obeys
-// design.md §5 (no allocation, no locks, no logging, syscalls only for the deadline sleep and
-// the iceoryx take/publish).
+// Hot swap (issue 5): a candidate is created and configured off the RT thread, optionally run in
+// shadow for N cycles on live inputs, then committed at a cycle boundary with a bumpless seed
+// (current y, r and last u). The previous controller stays loaded for a rollback window and is
+// restored automatically, in the same cycle, if the new one gives non-finite output, fails,
+// exceeds its time budget or drives the outputs out of the rig's envelope. Live parameters work
+// the same way: a block prepared off the RT thread, exchanged in at a boundary, rolled back the
+// same way. Retired controllers and parameter blocks go back to the command thread through a
+// lock-free ring and are destroyed and unloaded there.
+//
+// Construction, Run() and Submit() are not realtime-safe; RtLoop() is the RT thread body and obeys
+// design.md §5 (no allocation, no locks, no logging, syscalls only for the deadline sleep and the
+// iceoryx take/publish).
 
+#include <array>
+#include <map>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "rotorlab/config/deployment.hpp"
+#include "rotorlab/daemon/command_codes.hpp"
 #include "rotorlab/daemon/plugin_host.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
 #include "rotorlab/ipc/dds.hpp"
@@ -21,6 +37,7 @@
 #include "rotorlab/plants/plant.hpp"
 #include "rotorlab/rt/mailbox.hpp"
 #include "rotorlab/rt/rt_setup.hpp"
+#include "rotorlab/rt/spsc_ring.hpp"
 
 namespace rotorlab::daemon {
 
@@ -30,47 +47,105 @@ struct ExecutiveOptions {
   double duration_s = 0.0;  ///< stop by itself after this long; 0 = until signalled
 };
 
+/// A command as the command thread receives it from DDS (or a test passes it in-process).
+struct CommandRequest {
+  std::string verb;    ///< swap, shadow, reference, params, params_rollback, reset, stop, timing_reset
+  std::string target;  ///< controller name (swap, shadow, params)
+  std::vector<double> values;
+  double ramp_s = 0.0;
+  std::string text;    ///< params: "key=value" lines
+};
+
+struct CommandOutcome {
+  CommandResult result = CommandResult::kOk;
+  std::string message;
+  uint64_t effective_cycle = 0;  ///< the cycle at which it took effect (0: not applied)
+  std::string text;              ///< JSON payload (params, shadow statistics)
+};
+
 class Executive {
  public:
-  /// Loads the plugin, connects to RouDi and DDS. @throws std::runtime_error / ConfigError.
+  /// Loads the active plugin, connects to RouDi and DDS. @throws std::runtime_error / ConfigError.
   Executive(config::Deployment deployment, ExecutiveOptions options);
   ~Executive();
 
-  /// Run until SIGINT/SIGTERM (or duration). Returns the process exit code.
+  /// Run until SIGINT/SIGTERM, a stop command or the duration. Returns the process exit code.
   int Run();
+
+  /// Non-RT, thread-safe (serialised). Validate and carry out one command; blocks until the RT
+  /// thread applied it (or refused it, or 1 s plus any shadow phase passed).
+  CommandOutcome Submit(const CommandRequest& request);
 
   /// Counters and histograms; read by tests running the executive in-process.
   [[nodiscard]] const LoopStats& stats() const noexcept { return stats_; }
   [[nodiscard]] const LoopTiming& timing() const noexcept { return timing_; }
+  /// Name of the active controller (non-RT; for tests and Status).
+  [[nodiscard]] std::string active_controller() const;
 
   /// The RT thread's name (pthread_setname_np), at most 15 characters.
   static constexpr const char* kRtThreadName = "rotorlab-rt";
 
  private:
-  /// What the command thread asks of the RT thread, applied at a cycle boundary.
+  /// Why the RT thread rolled a controller back or refused a candidate.
+  enum class Reason : uint8_t { kNone, kNonFinite, kError, kBudget, kEnvelope, kAborted };
   struct RtRequestMessage {
-    enum Kind : uint32_t { kTimingReset } kind;
+    enum Kind : uint32_t { kTimingReset, kSwap, kShadow, kReference, kParams, kReset } kind;
+    ControllerInstance* candidate;
+    uint32_t candidate_slot;
+    uint64_t shadow_cycles;
+    rl_param_block* block;
+    double values[ipc::kMaxChannels];
+    uint32_t n_values;
+    double ramp_s;
   };
   struct RtReplyMessage {
     uint64_t effective_cycle;
-    int32_t result;
+    CommandResult result;
+    Reason reason;
+    uint64_t shadow_cycles;
+    double max_abs_diff[ipc::kMaxChannels];
+    double rms_diff[ipc::kMaxChannels];
+  };
+  /// RT → command thread: things to destroy or report, in order.
+  struct RtEvent {
+    enum Kind : uint8_t { kRetire, kReleaseBlock, kRolledBack, kParamsRolledBack, kFault } kind;
+    uint64_t cycle;
+    Reason reason;
+    ControllerInstance* instance;
+    rl_param_block* block;
   };
 
   void RtThreadMain();
   void RtLoop() noexcept;
   void TelemetryThreadMain();
   void CommandThreadMain();
-  /// RT. Apply a pending request from the command thread, at the start of `cycle`.
+  /// RT. Take a pending request from the command thread at the start of `cycle`.
   void ServeMailbox(uint64_t cycle) noexcept;
   /// RT. One ActuatorCommand with the next sequence number.
   void PublishCommand(const double* u, uint64_t for_sample_seq, uint32_t flags) noexcept;
+  /// RT. Run the controllers for one cycle; false if the output must be the safe output.
+  bool ControlStep(uint64_t cycle, const rl_update_in& in, double* u) noexcept;
+  /// RT. Accept what the last swap or parameter change committed: retire the warm previous
+  /// controller and release the previous parameters.
+  void CloseWindows(uint64_t cycle) noexcept;
+  /// RT. Is this output (and the measured outputs) acceptable? Sets *reason if not.
+  bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, const double* y, Reason* reason) const noexcept;
+  /// RT. Hand something to the command thread (retried next cycle if the ring is full).
+  void PostEvent(const RtEvent& event) noexcept;
+  void FlushEvents() noexcept;
+  /// Non-RT (command thread). Destroy retired instances, release blocks, log.
+  void DrainEvents();
+  CommandOutcome PostAndWait(const RtRequestMessage& request, double extra_wait_s, RtReplyMessage* reply);
+  uint32_t AssignSlot(const std::string& name);
+  void PublishState(const TelemetryRecord& rec);
 
   config::Deployment config_;
   ExecutiveOptions options_;
   std::unique_ptr<plants::Plant> plant_;
   RigShape rig_;
-  std::unique_ptr<PluginLibrary> library_;
-  std::unique_ptr<ControllerInstance> controller_;
+  std::unique_ptr<PluginLoader> loader_;
+  std::vector<std::unique_ptr<ControllerInstance>> instances_;  // owned by the command thread
+  std::map<std::string, std::vector<std::vector<Setting>>> param_history_;  // per controller, newest last
   std::unique_ptr<ipc::IoxSubscriber<ipc::SensorSample>> sensor_sub_;
   std::unique_ptr<ipc::IoxPublisher<ipc::ActuatorCommand>> command_pub_;
   std::unique_ptr<ipc::DdsParticipant> dds_;
@@ -83,17 +158,58 @@ class Executive {
   LoopStats stats_;
   LoopTiming timing_;
   rt::Mailbox<RtRequestMessage, RtReplyMessage> mailbox_;
+  rt::SpscRing<RtEvent, 64> events_;
+  std::mutex submit_mutex_;  // serialises Submit (command thread, tests); never touched by the RT thread
   std::atomic<bool> stop_{false};
+  std::atomic<bool> stop_requested_{false};  // the stop command
   std::atomic<int> rt_setup_state_{0};  // 0 pending, 1 ok, −1 refused and not allowed
   rt::RtRequest rt_request_;
   rt::RtReport rt_report_;
   std::string rt_summary_;  // rt_report_.Summary(), fixed once the RT thread is set up
   int64_t start_ns_ = 0;
 
+  // Controller names by slot, written by the command thread before the RT thread sees the slot,
+  // read by the telemetry thread; a slot is reused only 64 controllers later.
+  static constexpr uint32_t kSlots = 64;
+  static constexpr uint32_t kNoSlot = UINT32_MAX;
+  std::array<std::array<char, 48>, kSlots> names_{};
+  uint32_t next_slot_ = 0;
+  std::atomic<uint32_t> active_slot_{0};
+  std::atomic<uint32_t> candidate_slot_{kNoSlot};
+  std::atomic<uint64_t> param_version_{0};
+  std::atomic<uint8_t> last_reason_{0};
+  std::atomic<uint64_t> last_event_cycle_{0};
+
   // RT-thread state, sized at configuration.
+  ControllerInstance* active_ = nullptr;
+  ControllerInstance* candidate_ = nullptr;  // shadow, then committed
+  ControllerInstance* previous_ = nullptr;   // warm during the rollback window
+  uint32_t active_slot_rt_ = 0, candidate_slot_rt_ = kNoSlot, previous_slot_rt_ = kNoSlot;
+  bool activated_ = false;
+  bool fault_latched_ = false;
+  bool pending_commit_ = false;
+  bool reply_pending_ = false;  // a request is in progress over several cycles (shadow)
+  RtRequestMessage current_{};
+  RtReplyMessage reply_{};
+  uint64_t shadow_remaining_ = 0;
+  bool commit_after_shadow_ = false;
+  double shadow_sum_sq_[ipc::kMaxChannels] = {};
+  uint64_t rollback_until_cycle_ = 0;
+  rl_param_block* rollback_block_ = nullptr;  // the previous parameters, during the params window
+  uint64_t params_rollback_until_cycle_ = 0;
+  int64_t budget_ns_ = 0;
+  uint64_t window_cycles_ = 0;
   double reference_[ipc::kMaxChannels] = {};
+  double ramp_from_[ipc::kMaxChannels] = {};
+  double ramp_to_[ipc::kMaxChannels] = {};
+  uint64_t ramp_start_cycle_ = 0, ramp_cycles_ = 0;
   double last_u_[ipc::kMaxChannels] = {};
+  double last_y_[ipc::kMaxChannels] = {};
   double safe_u_[ipc::kMaxChannels] = {};
+  double output_min_[ipc::kMaxChannels] = {};
+  double output_max_[ipc::kMaxChannels] = {};
+  std::array<RtEvent, 16> unsent_{};
+  size_t n_unsent_ = 0;
   uint64_t command_seq_ = 0;
 };
 

@@ -1,12 +1,21 @@
 #pragma once
-// Loads a controller plugin by name from the configured plugin directory with dlopen, checks its
-// ABI version and dimensions against the rig, and creates and configures an instance.
-// Everything here is configuration time (non-RT) except the Activate/Update calls through
-// ControllerInstance, which are realtime-safe as far as the plugin honours its contract.
+// Loading controller plugins (design.md §3, issue 5). A plugin is named, never given as a path:
+// <plugin_dir>/librotorlab_<name>.so. Each load copies the file to a unique private path before
+// dlopen (and unlinks the copy once mapped), so a rebuilt .so is a new library on the next load
+// while instances of the old one keep running; a cache keyed by the file's size and mtime reuses an
+// unchanged library. ABI version, symbols, table size and dimensions are checked against the rig,
+// each failure a clear error.
+//
+// Everything here is configuration time (non-RT) except ControllerInstance's Activate, Update and
+// ApplyParams, which are realtime-safe as far as the plugin honours its contract.
 
+#include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "rotorlab/common/setting.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/plugin_api.h"
 
@@ -20,30 +29,57 @@ struct RigShape {
   std::vector<double> u_min, u_max;
 };
 
-/// A loaded shared object (dlclose on destruction).
+/// A loaded shared object (dlclose on destruction, off the RT thread).
 class PluginLibrary {
  public:
-  /// @throws std::runtime_error naming the file and what is wrong (missing file, dlopen error,
-  /// missing entry symbol, wrong ABI version, truncated table).
-  PluginLibrary(const std::string& plugin_dir, const std::string& plugin_name);
+  /// Copies `source` to a unique file in `private_dir`, dlopens the copy and checks the table.
+  /// @throws std::runtime_error naming the file and what is wrong.
+  PluginLibrary(const std::string& source, const std::string& private_dir, const std::string& plugin_name);
   ~PluginLibrary();
   PluginLibrary(const PluginLibrary&) = delete;
   PluginLibrary& operator=(const PluginLibrary&) = delete;
 
-  [[nodiscard]] const rl_plugin_v1& table() const noexcept { return *table_; }
-  [[nodiscard]] const std::string& path() const noexcept { return path_; }
+  [[nodiscard]] const rl_plugin& table() const noexcept { return *table_; }
+  [[nodiscard]] const std::string& path() const noexcept { return source_; }
+  [[nodiscard]] bool supports_params() const noexcept { return table_->prepare_params != nullptr; }
 
  private:
-  std::string path_;
+  std::string source_;
   void* handle_ = nullptr;
-  const rl_plugin_v1* table_ = nullptr;
+  const rl_plugin* table_ = nullptr;
 };
 
-/// One created and configured controller instance.
+/// Loads libraries by plugin name from one directory, reusing an unchanged file's library.
+class PluginLoader {
+ public:
+  /// @throws std::runtime_error if the private directory cannot be created.
+  explicit PluginLoader(std::string plugin_dir);
+  ~PluginLoader();
+  PluginLoader(const PluginLoader&) = delete;
+  PluginLoader& operator=(const PluginLoader&) = delete;
+
+  /// @throws std::runtime_error (bad name, missing file, dlopen, symbols, ABI).
+  std::shared_ptr<PluginLibrary> Load(const std::string& plugin_name);
+  [[nodiscard]] const std::string& plugin_dir() const noexcept { return plugin_dir_; }
+
+ private:
+  struct Entry {
+    int64_t mtime_ns = 0;
+    uint64_t size = 0;
+    std::weak_ptr<PluginLibrary> library;
+  };
+  std::string plugin_dir_;
+  std::string private_dir_;
+  std::map<std::string, Entry> cache_;
+};
+
+/// One created and configured controller instance; keeps its library loaded.
 class ControllerInstance {
  public:
+  /// `params` replaces the config's parameter list (live changes); nullptr = the config's.
   /// @throws std::runtime_error on dimension mismatch or a failing create/configure.
-  ControllerInstance(const PluginLibrary& library, const RigShape& rig, const config::ControllerConfig& config);
+  ControllerInstance(std::shared_ptr<PluginLibrary> library, const RigShape& rig, const config::ControllerConfig& config,
+                     const std::vector<Setting>* params = nullptr);
   ~ControllerInstance();
   ControllerInstance(const ControllerInstance&) = delete;
   ControllerInstance& operator=(const ControllerInstance&) = delete;
@@ -55,13 +91,27 @@ class ControllerInstance {
   /// Non-RT.
   void Deactivate() noexcept { table_->deactivate(instance_); }
 
+  /// Non-RT. Validate and prepare a complete parameter set. @throws std::runtime_error with the
+  /// plugin's reason (or "does not take live parameters").
+  rl_param_block* PrepareParams(const std::vector<Setting>& params);
+  /// RT. Exchange parameters with the block (applying it again rolls back).
+  void ApplyParams(rl_param_block* block, const rl_seed& seed) noexcept { table_->apply_params(instance_, block, &seed); }
+  /// Non-RT.
+  void ReleaseParams(rl_param_block* block) noexcept { table_->release_params(instance_, block); }
+
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  [[nodiscard]] const std::string& plugin() const noexcept { return plugin_; }
+  [[nodiscard]] const rl_plugin& table() const noexcept { return *table_; }
+  [[nodiscard]] const std::vector<Setting>& params() const noexcept { return params_; }
+  void set_params(std::vector<Setting> params) { params_ = std::move(params); }
 
  private:
-  const rl_plugin_v1* table_;
+  std::shared_ptr<PluginLibrary> library_;
+  const rl_plugin* table_;
   rl_instance* instance_ = nullptr;
-  std::string name_;
-  RigShape rig_;  // owns the limit arrays the plugin's rl_rig_info points into
+  std::string name_, plugin_;
+  std::vector<Setting> params_;  // the effective parameters (config, then live changes)
+  RigShape rig_;                 // owns the limit arrays the plugin's rl_rig_info points into
 };
 
 /// Default plugin directory: <dir of this executable>/../lib/rotorlab/plugins.

@@ -21,6 +21,7 @@ struct TelemetryRecord {
   int64_t t_ns = 0;  ///< wake-up time relative to the executive's start [ns]
   uint8_t n_y = 0, n_r = 0, n_u = 0;
   Safety safety = Safety::kOk;
+  uint8_t controller_slot = 0;  ///< which controller produced u (Executive's name table)
   double y[ipc::kMaxChannels] = {};
   double r[ipc::kMaxChannels] = {};
   double u[ipc::kMaxChannels] = {};
@@ -36,6 +37,10 @@ struct LoopStats {
   std::atomic<uint64_t> missed{0};
   std::atomic<uint64_t> sensor_samples{0};
   std::atomic<uint64_t> stale_cycles{0};
+  std::atomic<uint64_t> commands{0};   ///< actuator commands published
+  std::atomic<uint64_t> swaps{0};      ///< controller swaps committed
+  std::atomic<uint64_t> rollbacks{0};  ///< automatic rollbacks (controller or parameters)
+  std::atomic<uint64_t> budget_or_envelope{0};  ///< cycles over the time budget or out of the envelope, outside a window
   std::atomic<uint8_t> safety{0};
   std::atomic<bool> running{false};
 };

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <new>
 #include <span>
 #include <stdexcept>
@@ -82,6 +83,11 @@ class ParamSet {
   std::vector<bool> used_;
 };
 
+/// A prepared parameter set of a C++ plugin (see Controller::PrepareParams).
+struct ParamBlock {
+  virtual ~ParamBlock() = default;
+};
+
 /// Base class of a C++ controller plugin.
 class Controller {
  public:
@@ -98,6 +104,12 @@ class Controller {
   virtual rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept = 0;
   /// Non-RT.
   virtual rl_status Deactivate() noexcept { return RL_OK; }
+  /// Non-RT. Validate a complete parameter set and build what ApplyParams will swap in.
+  /// Return nullptr if live parameters are not supported. @throws ParamError.
+  virtual std::unique_ptr<ParamBlock> PrepareParams(ParamSet&) { return nullptr; }
+  /// RT. Exchange the current parameters with the block's (so that applying it again rolls back)
+  /// and restart bumplessly from the seed. Must not allocate.
+  virtual void ApplyParams(ParamBlock&, const rl_seed&) noexcept {}
 
   [[nodiscard]] const rl_rig_info& rig() const noexcept { return rig_; }
 
@@ -146,17 +158,40 @@ struct Trampolines {
   }
   static rl_status Deactivate(rl_instance* self) noexcept { return reinterpret_cast<T*>(self)->Deactivate(); }
   static void Destroy(rl_instance* self) noexcept { delete reinterpret_cast<T*>(self); }
+  static rl_param_block* Prepare(rl_instance* self, const rl_param* params, size_t n, char* err, size_t len) noexcept {
+    try {
+      ParamSet set(params, n);
+      std::unique_ptr<ParamBlock> block = reinterpret_cast<T*>(self)->PrepareParams(set);
+      if (!block) {
+        WriteError(err, len, "this controller does not take live parameters");
+        return nullptr;
+      }
+      set.Finish();
+      return reinterpret_cast<rl_param_block*>(block.release());
+    } catch (const std::exception& e) {
+      WriteError(err, len, e.what());
+    } catch (...) {
+      WriteError(err, len, "unknown exception in prepare_params");
+    }
+    return nullptr;
+  }
+  static void Apply(rl_instance* self, rl_param_block* block, const rl_seed* seed) noexcept {
+    reinterpret_cast<T*>(self)->ApplyParams(*reinterpret_cast<ParamBlock*>(block), *seed);
+  }
+  static void Release(rl_instance*, rl_param_block* block) noexcept { delete reinterpret_cast<ParamBlock*>(block); }
 };
 }  // namespace detail
 
 }  // namespace rotorlab::plugin
 
-/// Export a Controller subclass as this shared library's plugin entry point.
-#define ROTORLAB_EXPORT_CONTROLLER(Type, name_str, version_str, ny, nr, nu)                                   \
-  extern "C" __attribute__((visibility("default"))) const rl_plugin_v1* rotorlab_plugin_entry_v1(void) {     \
-    using T = ::rotorlab::plugin::detail::Trampolines<Type>;                                                 \
-    static const rl_plugin_v1 table{RL_PLUGIN_ABI_VERSION, sizeof(rl_plugin_v1), name_str, version_str, ny, \
-                                    nr, nu, &T::Create, &T::Configure, &T::Activate, &T::Update,            \
-                                    &T::Deactivate, &T::Destroy};                                           \
-    return &table;                                                                                           \
+/// Export a Controller subclass as this shared library's plugin entry point, with its parameter
+/// schema (an array of rl_param_schema; `schema_array` may be a static array in the plugin).
+#define ROTORLAB_EXPORT_CONTROLLER(Type, name_str, version_str, ny, nr, nu, schema_array)                        \
+  extern "C" __attribute__((visibility("default"))) const rl_plugin* rotorlab_plugin_entry(void) {              \
+    using T = ::rotorlab::plugin::detail::Trampolines<Type>;                                                     \
+    static const rl_plugin table{RL_PLUGIN_ABI_VERSION, sizeof(rl_plugin), name_str, version_str, ny, nr, nu,    \
+                                 schema_array, sizeof(schema_array) / sizeof(schema_array[0]), &T::Create,       \
+                                 &T::Configure, &T::Activate, &T::Update, &T::Deactivate, &T::Destroy,           \
+                                 &T::Prepare, &T::Apply, &T::Release};                                           \
+    return &table;                                                                                               \
   }

@@ -1,4 +1,4 @@
-/* rotorlab controller plugin ABI, version 1 (design.md §3).
+/* rotorlab controller plugin ABI, version 2 (design.md §3, docs/plugins.md).
  *
  * A plugin is a shared library exporting one C symbol, RL_PLUGIN_ENTRY_SYMBOL, that returns a
  * table of functions. The ABI is plain C so that a plugin built with another compiler or language
@@ -6,9 +6,11 @@
  *
  * Threads and real-time safety:
  *   create, configure, deactivate, destroy   non-RT thread; may allocate and fail
- *   activate                                 RT thread; must not allocate or block
+ *   prepare_params, release_params           non-RT thread; may allocate and fail
+ *   activate, apply_params                   RT thread; must not allocate or block
  *   update                                   RT thread; must not allocate, block, lock or log;
  *                                            bounded time
+ * Version 2 added the parameter schema and live parameters (prepare/apply/release_params).
  * A plugin never creates threads: the executive owns time and ordering.
  */
 #ifndef ROTORLAB_PLUGIN_API_H
@@ -21,8 +23,8 @@
 extern "C" {
 #endif
 
-#define RL_PLUGIN_ABI_VERSION 1u
-#define RL_PLUGIN_ENTRY_SYMBOL "rotorlab_plugin_entry_v1"
+#define RL_PLUGIN_ABI_VERSION 2u
+#define RL_PLUGIN_ENTRY_SYMBOL "rotorlab_plugin_entry"
 #define RL_MAX_SIGNALS 16u
 
 typedef enum rl_status {
@@ -79,14 +81,31 @@ typedef struct rl_update_out {
   double* u;             /* n_u, written by the controller */
 } rl_update_out;
 
-typedef struct rl_instance rl_instance;
+/* One entry of a plugin's parameter schema: what `rotorlab params` shows and what configure and
+ * prepare_params accept. Numbers are checked against [min, max]; a string against its choices. */
+typedef struct rl_param_schema {
+  const char* key;
+  rl_param_kind kind;
+  const char* unit;         /* "" if none */
+  double min, max;          /* RL_PARAM_NUMBER */
+  double default_number;    /* RL_PARAM_NUMBER, RL_PARAM_BOOL (0/1) */
+  const char* default_text; /* RL_PARAM_STRING */
+  const char* choices;      /* RL_PARAM_STRING: "a|b|c"; NULL = free text */
+  const char* doc;          /* one line */
+} rl_param_schema;
 
-typedef struct rl_plugin_v1 {
+typedef struct rl_instance rl_instance;
+/* A validated parameter set, prepared off the RT thread, exchanged in at a cycle boundary. */
+typedef struct rl_param_block rl_param_block;
+
+typedef struct rl_plugin {
   uint32_t abi_version;  /* RL_PLUGIN_ABI_VERSION */
-  uint32_t struct_size;  /* sizeof(rl_plugin_v1), for forward compatibility */
+  uint32_t struct_size;  /* sizeof(rl_plugin), for forward compatibility */
   const char* name;
   const char* version;
   uint32_t n_y, n_r, n_u; /* dimensions the controller requires; 0 = any */
+  const rl_param_schema* schema;
+  size_t n_schema;
 
   /* Non-RT. Returns NULL and writes a message into err on failure. */
   rl_instance* (*create)(const rl_rig_info* rig, char* err, size_t err_len);
@@ -99,9 +118,19 @@ typedef struct rl_plugin_v1 {
   /* Non-RT. */
   rl_status (*deactivate)(rl_instance* self);
   void (*destroy)(rl_instance* self);
-} rl_plugin_v1;
 
-typedef const rl_plugin_v1* (*rl_plugin_entry_fn)(void);
+  /* Live parameters (may all be NULL: not supported). Non-RT: validate a complete parameter set
+   * and prepare everything the controller needs from it (gains synthesized, tables built);
+   * returns NULL and a message on refusal. */
+  rl_param_block* (*prepare_params)(rl_instance* self, const rl_param* params, size_t n_params, char* err, size_t err_len);
+  /* RT. Exchange the instance's parameters with the block's, restarting bumplessly from seed:
+   * afterwards the block holds the previous parameters, so applying it again rolls back. */
+  void (*apply_params)(rl_instance* self, rl_param_block* block, const rl_seed* seed);
+  /* Non-RT. */
+  void (*release_params)(rl_instance* self, rl_param_block* block);
+} rl_plugin;
+
+typedef const rl_plugin* (*rl_plugin_entry_fn)(void);
 
 #ifdef __cplusplus
 }
