@@ -30,6 +30,7 @@ bench: build
 	$(BUILD)/bench/bench_plant_step
 	bench/lockstep.sh $(BUILD) 60
 	bench/latency.sh --build $(BUILD) --seconds 60
+	bench/swap.sh $(BUILD) 5000
 
 clean:
 	rm -rf $(BUILD)

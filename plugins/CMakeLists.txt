@@ -18,3 +18,4 @@ function(rotorlab_plugin name)
 endfunction()
 
 add_subdirectory(trms_pid)
+add_subdirectory(pid_c)

@@ -42,3 +42,31 @@ foreach(mode Timer Lockstep)
 endforeach()
 rotorlab_integration_test(integration_rt_setup SOURCES integration/rt_setup_test.cpp)
 rotorlab_integration_test(integration_timing_modes SOURCES integration/timing_modes_test.cpp DEPS rotorlab::ipc)
+
+# Test plugins (tests/plugins/test_plugins.cpp built once per kind) in <build>/tests/plugins; the
+# hot-swap tests copy them next to the real plugins in a scratch plugin directory.
+set(ROTORLAB_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
+set(rotorlab_test_plugins)
+foreach(kind probe probe_v2 bad_abi bad_dims bad_config bad_nan bad_slow no_symbol)
+  add_library(rotorlab_test_plugin_${kind} MODULE plugins/test_plugins.cpp)
+  string(REPLACE "_v2" "" base_kind ${kind})
+  target_compile_definitions(rotorlab_test_plugin_${kind} PRIVATE TEST_PLUGIN_KIND_${base_kind}=1
+                             TEST_PLUGIN_VERSION="$<IF:$<STREQUAL:${kind},probe_v2>,2,1>")
+  target_link_libraries(rotorlab_test_plugin_${kind} PRIVATE rotorlab::plugin_api)
+  set_target_properties(rotorlab_test_plugin_${kind} PROPERTIES OUTPUT_NAME rotorlab_${kind} LIBRARY_OUTPUT_DIRECTORY ${ROTORLAB_TEST_PLUGIN_DIR}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  rotorlab_target_defaults(rotorlab_test_plugin_${kind})
+  list(APPEND rotorlab_test_plugins rotorlab_test_plugin_${kind})
+endforeach()
+
+add_executable(hot_swap_tests integration/hot_swap_test.cpp support/malloc_guard.cpp)
+target_link_libraries(hot_swap_tests PRIVATE rotorlab_testing rotorlab::daemon rotorlab::config GTest::gtest_main ${CMAKE_DL_LIBS})
+target_compile_definitions(hot_swap_tests PRIVATE ROTORLAB_BIN_DIR="${CMAKE_BINARY_DIR}/bin" ROTORLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           ROTORLAB_TEST_PLUGIN_DIR="${ROTORLAB_TEST_PLUGIN_DIR}")
+rotorlab_target_defaults(hot_swap_tests)
+set_target_properties(hot_swap_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_dependencies(hot_swap_tests rotorlab-sim rotorlab_plugin_trms_pid rotorlab_plugin_pid_c ${rotorlab_test_plugins})
+foreach(test Lockstep Storm)
+  add_test(NAME hot_swap_${test} COMMAND hot_swap_tests --gtest_filter=HotSwap.${test}*)
+  set_tests_properties(hot_swap_${test} PROPERTIES FIXTURES_REQUIRED roudi LABELS "integration;hot_swap" TIMEOUT 180)
+endforeach()

@@ -106,6 +106,11 @@ Writer& Writer::Null() {
   out_ += "null";
   return *this;
 }
+Writer& Writer::Raw(std::string_view json) {
+  Separate();
+  out_ += json;
+  return *this;
+}
 Writer& Writer::Numbers(std::span<const double> values) {
   BeginArray();
   for (double v : values) Number(v);

@@ -69,10 +69,14 @@ int RunCommand(const ConnectOptions& connect, const CommandOptions& command) {
   if (command.json) {
     json::Writer w;
     w.BeginObject().Key("rig").String(reply.rig).Key("verb").String(command.verb).Key("id").Unsigned(reply.id);
-    w.Key("result").Integer(reply.result).Key("message").String(reply.message).Key("effective_cycle").Unsigned(reply.effective_cycle).EndObject();
+    w.Key("result").Integer(reply.result).Key("message").String(reply.message).Key("effective_cycle").Unsigned(reply.effective_cycle);
+    if (reply.text[0] != '\0') w.Key("data").Raw(reply.text);
+    w.EndObject();
     std::printf("%s\n", w.str().c_str());
   } else if (reply.result == 0) {
-    std::printf("%s: %s (cycle %llu)\n", reply.rig, reply.message, static_cast<unsigned long long>(reply.effective_cycle));
+    if (reply.effective_cycle > 0) std::printf("%s: %s (cycle %llu)\n", reply.rig, reply.message, static_cast<unsigned long long>(reply.effective_cycle));
+    else std::printf("%s: %s\n", reply.rig, reply.message);
+    if (reply.text[0] != '\0') std::printf("%s\n", reply.text);
   } else {
     std::fprintf(stderr, "rotorlab %s: refused by %s (code %d): %s\n", command.verb.c_str(), reply.rig, reply.result, reply.message);
   }

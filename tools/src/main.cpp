@@ -38,6 +38,41 @@ int main(int argc, char** argv) {
   add_connect(timing_reset_cmd);
   timing_reset_cmd->add_flag("--json", timing_reset.json, "print the reply as JSON");
 
+  // Commands to the rig (docs/cli.md): each prints the daemon's answer and exits 4 when refused.
+  rotorlab::tools::CommandOptions cmd;
+  bool cmd_json = false;
+  auto add_command = [&](CLI::App* sub) {
+    add_connect(sub);
+    sub->add_flag("--json", cmd_json, "print the reply as JSON");
+  };
+  double shadow_cycles = 0.0;
+  auto* swap = app.add_subcommand("swap", "make another configured controller active (bumpless, with automatic rollback)");
+  add_command(swap);
+  swap->add_option("controller", cmd.target, "a [controllers.NAME] of the deployment")->required();
+  swap->add_option("--shadow", shadow_cycles, "first run it in shadow for this many cycles")->check(CLI::NonNegativeNumber);
+  auto* shadow = app.add_subcommand("shadow", "run a configured controller in shadow and report how far its output is from the active one");
+  add_command(shadow);
+  shadow->add_option("controller", cmd.target, "a [controllers.NAME] of the deployment")->required();
+  double shadow_only = 1000.0;
+  shadow->add_option("--cycles", shadow_only, "how many cycles (default 1000)")->check(CLI::PositiveNumber);
+  auto* set = app.add_subcommand("set", "set a value on the rig");
+  set->require_subcommand(1);
+  auto* set_ref = set->add_subcommand("reference", "the reference, one value per output (a step, or a ramp with --ramp)");
+  add_command(set_ref);
+  set_ref->add_option("values", cmd.values, "comma-separated, e.g. 0.2,0.3")->required()->delimiter(',');
+  set_ref->add_option("--ramp", cmd.ramp_s, "ramp to it over this many seconds")->check(CLI::NonNegativeNumber);
+  std::vector<std::string> param_sets;
+  bool param_rollback = false;
+  auto* params = app.add_subcommand("params", "show a controller's parameters, or change them live (--set), or roll back");
+  add_command(params);
+  params->add_option("controller", cmd.target, "default: the active controller");
+  params->add_option("--set", param_sets, "key=value; repeatable; applied together at one cycle boundary");
+  params->add_flag("--rollback", param_rollback, "restore the previous parameter version");
+  auto* reset = app.add_subcommand("reset", "clear latched faults; the controller restarts bumplessly");
+  add_command(reset);
+  auto* stop = app.add_subcommand("stop", "stop the daemon; the rig goes to its safe output");
+  add_command(stop);
+
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;
   auto* plant_cmd = app.add_subcommand("plant", "the plant models: info, linearize, trim");
@@ -66,6 +101,34 @@ int main(int argc, char** argv) {
     if (mon->parsed()) return rotorlab::tools::RunMonitor(connect, monitor);
     if (status->parsed()) return rotorlab::tools::RunStatus(connect, status_json);
     if (timing_reset_cmd->parsed()) return rotorlab::tools::RunCommand(connect, timing_reset);
+    cmd.json = cmd_json;
+    if (swap->parsed()) {
+      cmd.verb = "swap";
+      if (shadow_cycles > 0) cmd.values = {shadow_cycles};
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (shadow->parsed()) {
+      cmd.verb = "shadow";
+      cmd.values = {shadow_only};
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (set_ref->parsed()) {
+      cmd.verb = "reference";
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (params->parsed()) {
+      cmd.verb = param_rollback ? "params_rollback" : "params";
+      for (const auto& kv : param_sets) cmd.text += kv + "\n";
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (reset->parsed()) {
+      cmd.verb = "reset";
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (stop->parsed()) {
+      cmd.verb = "stop";
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
     if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
     if (plant_trim->parsed()) return rotorlab::tools::RunPlantTrim(plant, trim_elevation, trim_altitude);

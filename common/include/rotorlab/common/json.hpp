@@ -24,6 +24,8 @@ class Writer {
   Writer& Unsigned(uint64_t value);
   Writer& Bool(bool value);
   Writer& Null();
+  /// A value that is already JSON text (the caller vouches for it).
+  Writer& Raw(std::string_view json);
   Writer& Numbers(std::span<const double> values);
   /// A row-major matrix as an array of rows.
   Writer& Matrix(std::span<const double> row_major, size_t rows, size_t cols);
