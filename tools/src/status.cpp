@@ -33,7 +33,12 @@ int RunStatus(const ConnectOptions& connect, bool json) {
         .Key("rig").String(s.rig)
         .Key("mode").String(s.mode)
         .Key("controller").String(s.controller)
+        .Key("candidate").String(s.candidate)
+        .Key("param_version").Unsigned(s.param_version)
+        .Key("swaps").Unsigned(s.swaps)
+        .Key("rollbacks").Unsigned(s.rollbacks)
         .Key("safety").String(s.safety)
+        .Key("fault").String(s.fault)
         .Key("cycle").Unsigned(s.cycle)
         .Key("uptime_s").Number(s.uptime_s)
         .Key("rate_hz").Number(s.rate_hz)
@@ -59,7 +64,10 @@ int RunStatus(const ConnectOptions& connect, bool json) {
     std::printf("%s\n", w.str().c_str());
     return 0;
   }
-  std::printf("rig          %s\nmode         %s\ncontroller   %s\nsafety       %s\ncycle        %llu (%.1f s up, %.0f Hz)\n", s.rig, s.mode, s.controller,
+  std::printf("rig          %s\nmode         %s\ncontroller   %s (parameters v%llu)%s%s\n", s.rig, s.mode, s.controller,
+              static_cast<unsigned long long>(s.param_version), s.candidate[0] != '\0' ? ", in shadow: " : "", s.candidate);
+  std::printf("swaps        %llu (%llu rolled back)%s%s\nsafety       %s\ncycle        %llu (%.1f s up, %.0f Hz)\n",
+              static_cast<unsigned long long>(s.swaps), static_cast<unsigned long long>(s.rollbacks), s.fault[0] != '\0' ? ", last: " : "", s.fault,
               s.safety, static_cast<unsigned long long>(s.cycle), s.uptime_s, s.rate_hz);
   std::printf("rt           %s\n", s.rt);
   std::printf("timing       %llu overruns, %llu missed, %llu cycles measured%s\n", static_cast<unsigned long long>(s.timing.overruns),

@@ -1,0 +1,86 @@
+// The command verbs of the `rotorlab` CLI against a real rotorlabd over DDS (issue 5, docs/cli.md):
+// each applied command exits 0 with the cycle it took effect; each refused one exits 4 with the
+// daemon's reason on stderr; `stop` ends the daemon cleanly.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "child_process.hpp"
+
+using rotorlab::testing::ChildProcess;
+
+namespace {
+constexpr int kDomain = 51;
+const std::string kBin = ROTORLAB_BIN_DIR;
+
+struct Cli {
+  int rc;
+  std::string out, err;
+};
+}  // namespace
+
+TEST(CommandsCli, EveryVerbAppliesOrSaysWhyNot) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("commands-cli");
+  const std::string config = rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir + "/rig.toml",
+                                                             {{"name = \"trms\"", "name = \"it-cli-" + std::to_string(getpid()) + "\""},
+                                                              {"domain = 0", "domain = " + std::to_string(kDomain)}});
+  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config}, dir + "/sim.out", dir + "/sim.err");
+  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/daemon.out", dir + "/daemon.err");
+  int n = 0;
+  auto cli = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), kBin + "/rotorlab");
+    args.insert(args.end(), {"-c", config});
+    const std::string scratch = dir + "/cli" + std::to_string(++n);
+    const auto [rc, out] = rotorlab::testing::RunCapture(args, scratch, 30.0);
+    return Cli{rc, out, ChildProcess::ReadFile(scratch + ".err")};
+  };
+  ASSERT_EQ(cli({"status", "--timeout", "10"}).rc, 0) << daemon.Stderr();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+
+  auto swapped = cli({"swap", "pid_c", "--json"});
+  EXPECT_EQ(swapped.rc, 0) << swapped.err;
+  EXPECT_NE(swapped.out.find("\"verb\":\"swap\""), std::string::npos) << swapped.out;
+  EXPECT_NE(swapped.out.find("\"result\":0,\"message\":\"'pid_c' active (was 'pid')\",\"effective_cycle\":"), std::string::npos) << swapped.out;
+  const auto unknown = cli({"swap", "nope"});
+  EXPECT_EQ(unknown.rc, 4);
+  EXPECT_NE(unknown.err.find("no controller 'nope' in the deployment (configured: pid, pid_b, pid_c)"), std::string::npos) << unknown.err;
+  const auto again = cli({"swap", "pid_c"});
+  EXPECT_EQ(again.rc, 4);
+  EXPECT_NE(again.err.find("already active"), std::string::npos) << again.err;
+
+  const auto params = cli({"params", "--json"});
+  EXPECT_EQ(params.rc, 0) << params.err;
+  EXPECT_NE(params.out.find("\"data\":{\"controller\":\"pid_c\",\"plugin\":\"pid_c\",\"version\":\"1.0.0\",\"active\":true"), std::string::npos) << params.out;
+  EXPECT_NE(params.out.find("{\"key\":\"kp\",\"type\":\"numbers\""), std::string::npos) << params.out;
+  const auto live = cli({"params", "--set", "kp=1.4,0.9"});
+  EXPECT_EQ(live.rc, 0) << live.err;
+  EXPECT_NE(live.out.find("version 2 in effect"), std::string::npos) << live.out;
+  const auto bad = cli({"params", "--set", "kp=1000,1"});
+  EXPECT_EQ(bad.rc, 4);
+  EXPECT_NE(bad.err.find("parameter 'kp'[0]: expected a number in [-100, 100]"), std::string::npos) << bad.err;
+  const auto stored = cli({"params", "pid", "--set", "kp_el=1.1"});
+  EXPECT_EQ(stored.rc, 0) << stored.err;
+  EXPECT_NE(stored.out.find("they apply at its next swap"), std::string::npos) << stored.out;
+
+  EXPECT_EQ(cli({"set", "reference", "0.1,0.25", "--ramp", "0.5"}).rc, 0);
+  const auto short_ref = cli({"set", "reference", "0.1"});
+  EXPECT_EQ(short_ref.rc, 4);
+  EXPECT_NE(short_ref.err.find("expected 2 reference values, got 1"), std::string::npos) << short_ref.err;
+
+  const auto shadow = cli({"shadow", "pid", "--cycles", "200", "--json"});
+  EXPECT_EQ(shadow.rc, 0) << shadow.err;
+  EXPECT_NE(shadow.out.find("\"data\":{\"shadow_cycles\":200,\"max_abs_diff\":["), std::string::npos) << shadow.out;
+
+  const auto status = cli({"status", "--json"});
+  EXPECT_NE(status.out.find("\"controller\":\"pid_c\",\"candidate\":\"\",\"param_version\":2,\"swaps\":1,\"rollbacks\":0"), std::string::npos)
+      << status.out;
+  EXPECT_EQ(cli({"reset"}).rc, 0);
+
+  const auto stop = cli({"stop"});
+  EXPECT_EQ(stop.rc, 0) << stop.err;
+  EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
+  sim.Signal(SIGTERM);
+  EXPECT_EQ(sim.WaitFor(5.0), 0);
+}
