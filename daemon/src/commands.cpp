@@ -230,11 +230,13 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     msg.shadow_cycles = static_cast<uint64_t>(shadow);
     auto out = PostAndWait(msg, shadow * period_s, &reply);
     if (out.result == CommandResult::kTimeout) return out;  // the RT thread still owns the candidate
-    json::Writer w;
-    w.BeginObject().Key("shadow_cycles").Unsigned(reply.shadow_cycles);
-    w.Key("max_abs_diff").Numbers(std::span<const double>(reply.max_abs_diff, rig_.n_u));
-    w.Key("rms_diff").Numbers(std::span<const double>(reply.rms_diff, rig_.n_u)).EndObject();
-    out.text = w.str();
+    if (msg.shadow_cycles > 0) {
+      json::Writer w;
+      w.BeginObject().Key("shadow_cycles").Unsigned(reply.shadow_cycles);
+      w.Key("max_abs_diff").Numbers(std::span<const double>(reply.max_abs_diff, rig_.n_u));
+      w.Key("rms_diff").Numbers(std::span<const double>(reply.rms_diff, rig_.n_u)).EndObject();
+      out.text = w.str();
+    }
     if (out.result != CommandResult::kOk) {
       out.message = "candidate '" + req.target + "' refused during its shadow phase (" + ReasonText(static_cast<uint8_t>(reply.reason)) + "); '" +
                     active + "' keeps running";
