@@ -73,7 +73,13 @@ TEST(CommandsCli, EveryVerbAppliesOrSaysWhyNot) {
   EXPECT_EQ(shadow.rc, 0) << shadow.err;
   EXPECT_NE(shadow.out.find("\"data\":{\"shadow_cycles\":200,\"max_abs_diff\":["), std::string::npos) << shadow.out;
 
-  const auto status = cli({"status", "--json"});
+  // Status is published every 500 ms: wait for one from after the shadow phase.
+  Cli status;
+  for (int i = 0; i < 20; ++i) {
+    status = cli({"status", "--json"});
+    if (status.out.find("\"candidate\":\"\"") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
   EXPECT_NE(status.out.find("\"controller\":\"pid_c\",\"candidate\":\"\",\"param_version\":2,\"swaps\":1,\"rollbacks\":0"), std::string::npos)
       << status.out;
   EXPECT_EQ(cli({"reset"}).rc, 0);
