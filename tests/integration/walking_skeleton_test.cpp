@@ -82,7 +82,7 @@ TEST(WalkingSkeleton, SimulatedTrmsReachesSetpointAndStopsSafely) {
   // The CLI's documented JSON interfaces, against the live rig.
   const auto [status_rc, status_json] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "status", "--config", config, "--json"}, dir + "/status", 15);
   EXPECT_EQ(status_rc, 0);
-  EXPECT_EQ(status_json.rfind("{\"rig\":\"" + rig + "\",\"mode\":\"running\",\"controller\":\"pid\",\"safety\":\"ok\"", 0), 0u) << status_json;
+  EXPECT_EQ(status_json.rfind("{\"rig\":\"" + rig + "\",\"mode\":\"running\",\"controller\":\"pid\",\"candidate\":\"\",\"param_version\":1,\"swaps\":0,\"rollbacks\":0,\"safety\":\"ok\"", 0), 0u) << status_json;
   EXPECT_NE(status_json.find("\"timing\":{"), std::string::npos) << status_json;
   const auto [mon_rc, mon_json] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "monitor", "--config", config, "--count", "5", "--json"}, dir + "/monitor", 15);
   EXPECT_EQ(mon_rc, 0);
