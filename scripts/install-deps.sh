@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   procps python3
   rt-tests stress-ng util-linux
+  octave octave-control
 )
 
 sudo_cmd=()

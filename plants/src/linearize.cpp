@@ -19,7 +19,7 @@ StateSpace Linearize(const Plant& plant, const Eigen::VectorXd& x, const Eigen::
   const control::Linearization lin = control::NumericalJacobian(f, x, u);
   // h(x) does not depend on u; differentiate it the same way (it may carry an offset).
   auto h = [&plant](std::span<const double> xs, std::span<const double>, std::span<double> y) noexcept { plant.Output(xs, y); };
-  StateSpace ss{lin.A, lin.B, Eigen::MatrixXd::Zero(p, n), Eigen::MatrixXd::Zero(p, m)};
+  StateSpace ss{lin.A, lin.B, Eigen::MatrixXd::Zero(p, n), Eigen::MatrixXd::Zero(p, m), 0.0};
   Eigen::VectorXd yp(p), ym(p);
   for (Eigen::Index j = 0; j < n; ++j) {
     const double step = 1e-6 * std::max(1.0, std::abs(x[j]));

@@ -5,13 +5,12 @@
 
 #include <Eigen/Dense>
 
+#include "rotorlab/control/state_space.hpp"
 #include "rotorlab/plants/plant.hpp"
 
 namespace rotorlab::plants {
 
-struct StateSpace {
-  Eigen::MatrixXd A, B, C, D;
-};
+using control::StateSpace;
 
 /// @throws std::invalid_argument if x or u has the wrong length.
 StateSpace Linearize(const Plant& plant, const Eigen::VectorXd& x, const Eigen::VectorXd& u);
