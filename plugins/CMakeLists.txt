@@ -19,3 +19,4 @@ endfunction()
 
 add_subdirectory(trms_pid)
 add_subdirectory(pid_c)
+add_subdirectory(lqg)

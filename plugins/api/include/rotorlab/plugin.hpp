@@ -41,6 +41,20 @@ class ParamSet {
     }
     return p->number;
   }
+  /// An array of numbers, each in [min, max], of length `count` (0: any length ≥ 1).
+  /// @throws ParamError.
+  std::vector<double> Numbers(const char* key, const std::vector<double>& fallback, size_t count, double min, double max) {
+    const rl_param* p = Find(key);
+    if (p == nullptr) return fallback;
+    const std::string expected = std::string("parameter '") + key + "': expected an array of " + (count > 0 ? std::to_string(count) + " " : "") +
+                                 "numbers in [" + Fmt(min) + ", " + Fmt(max) + "]";
+    if (p->kind != RL_PARAM_NUMBERS || p->count == 0 || (count > 0 && p->count != count)) throw ParamError(expected);
+    std::vector<double> out(p->numbers, p->numbers + p->count);
+    for (double v : out) {
+      if (!std::isfinite(v) || v < min || v > max) throw ParamError(expected);
+    }
+    return out;
+  }
   bool Bool(const char* key, bool fallback) {
     const rl_param* p = Find(key);
     if (p == nullptr) return fallback;

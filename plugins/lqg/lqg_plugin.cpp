@@ -1,0 +1,82 @@
+// Plugin shell of LqgLaw: parameters in, synthesis at configure time, ABI calls through.
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <utility>
+
+#include "lqg_law.hpp"
+#include "rotorlab/plugin.hpp"
+
+namespace {
+
+using rotorlab::plugin::ParamSet;
+using rotorlab::plugins::LqgConfig;
+using rotorlab::plugins::LqgLaw;
+
+constexpr rl_param_schema kSchema[] = {
+    {"model", RL_PARAM_STRING, "", 0, 0, 0, "TB", "TB|TA", "the TRMS model the controller is designed on and predicts with"},
+    {"nominal", RL_PARAM_STRING, "", 0, 0, 0, "trim", "trim|thesis_zero", "nominal (x°, u°): the hover trim of the reference, or (0, 0) as printed"},
+    {"jacobian", RL_PARAM_STRING, "", 0, 0, 0, "block_diagonal", "block_diagonal|full", "the thesis' decoupled Jacobian, or the full one"},
+    {"integral", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "integral action on az and el"},
+    {"design_elevation", RL_PARAM_NUMBER, "rad", -1.2, 1.2, 0.0, nullptr, nullptr, "the design point: trim(el = this)"},
+    {"q", RL_PARAM_NUMBERS, "", 0, 1e9, 0, nullptr, nullptr, "diag(Q) over the states (T-B 6, T-A 7); default 100, 5, 1, ..."},
+    {"r", RL_PARAM_NUMBERS, "", 1e-9, 1e9, 1, nullptr, nullptr, "diag(R) over [main, tail]"},
+    {"w", RL_PARAM_NUMBERS, "", 0, 1e9, 1, nullptr, nullptr, "diag(W), process noise on every state"},
+    {"n", RL_PARAM_NUMBERS, "", 1e-9, 1e9, 1, nullptr, nullptr, "diag(N), measurement noise on [az, el]"},
+    {"q_integral", RL_PARAM_NUMBERS, "", 0, 1e9, 10, nullptr, nullptr, "diag(Q) of the two integrators"},
+    {"printed_main_polynomial", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "T-B: the thesis' printed omega_m"},
+};
+
+struct LawBlock final : rotorlab::plugin::ParamBlock {
+  explicit LawBlock(const LqgConfig& c) : law(c) {}
+  LqgLaw law;
+};
+
+class LqgPlugin final : public rotorlab::plugin::Controller {
+ public:
+  using Controller::Controller;
+
+  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
+  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
+  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
+    std::swap(*law_, static_cast<LawBlock&>(block).law);  // moves of heap pointers: no allocation
+    (void)Activate(seed);
+  }
+  rl_status Activate(const rl_seed& seed) noexcept override {
+    law_->Activate({seed.y[0], seed.y[1]}, {seed.r[0], seed.r[1]}, {seed.u_last[0], seed.u_last[1]});
+    return RL_OK;
+  }
+  rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept override {
+    const auto u = law_->Update({in.y[0], in.y[1]}, {in.r[0], in.r[1]}, in.dt_s);
+    out.u[0] = u[0];
+    out.u[1] = u[1];
+    return std::isfinite(u[0]) && std::isfinite(u[1]) ? RL_OK : RL_ERR_NUMERIC;
+  }
+
+ private:
+  LqgConfig ReadConfig(ParamSet& p) const {
+    LqgConfig c;
+    c.model = p.String("model", "TB", {"TB", "TA"});
+    c.nominal = p.String("nominal", "trim", {"trim", "thesis_zero"});
+    c.full_jacobian = p.String("jacobian", c.model == "TA" ? "full" : "block_diagonal", {"block_diagonal", "full"}) == "full";
+    c.integral = p.Bool("integral", false);
+    c.design_elevation_rad = p.Number("design_elevation", 0.0, -1.2, 1.2, "rad");
+    const size_t n = c.model == "TA" ? 7 : 6;
+    std::vector<double> q_default(n, 1.0);
+    q_default[0] = 100.0;  // D8: the weight 100 is on the azimuth, as printed
+    q_default[1] = 5.0;
+    c.q = p.Numbers("q", q_default, n, 0.0, 1e9);
+    c.r = p.Numbers("r", {1.0, 1.0}, 2, 1e-9, 1e9);
+    c.w = p.Numbers("w", std::vector<double>(n, 1.0), n, 0.0, 1e9);
+    c.n = p.Numbers("n", {1.0, 1.0}, 2, 1e-9, 1e9);
+    c.q_integral = p.Numbers("q_integral", {10.0, 10.0}, 2, 0.0, 1e9);
+    c.printed_main_polynomial = p.Bool("printed_main_polynomial", false);
+    c.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
+    return c;  // LqgLaw's constructor synthesizes; a failed synthesis throws and is reported
+  }
+  std::optional<LqgLaw> law_;
+};
+
+}  // namespace
+
+ROTORLAB_EXPORT_CONTROLLER(LqgPlugin, "lqg", "1.0.0", 2, 2, 2, kSchema)
