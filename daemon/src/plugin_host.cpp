@@ -158,6 +158,16 @@ ControllerInstance::~ControllerInstance() {
   if (instance_ != nullptr) table_->destroy(instance_);
 }
 
+std::string ControllerInstance::Describe(const std::string& what) const {
+  if (table_->describe == nullptr) return "";
+  const size_t need = table_->describe(instance_, what.c_str(), nullptr, 0);
+  if (need == 0) return "";
+  std::string out(need, '\0');
+  table_->describe(instance_, what.c_str(), out.data(), out.size());
+  out.resize(need - 1);
+  return out;
+}
+
 rl_param_block* ControllerInstance::PrepareParams(const std::vector<Setting>& params) {
   if (table_->prepare_params == nullptr) throw std::runtime_error("controller '" + name_ + "' (plugin " + plugin_ + ") does not take live parameters");
   const std::vector<rl_param> abi = ToAbi(params);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rotorlab/common/json.hpp"
 #include "rotorlab/control/integrators.hpp"
 #include "rotorlab/control/riccati.hpp"
 #include "rotorlab/plants/linearize.hpp"
@@ -117,6 +118,28 @@ LqgDesign LqgDesign::Synthesize(const LqgConfig& c, const plants::Plant& model) 
   d.L = l.value().K;
   d.estimator_poles = Eigenvalues(d.A - d.L * d.C);
   return d;
+}
+
+std::string LqgDesign::Json() const {
+  json::Writer w;
+  auto matrix = [&w](const char* key, const Eigen::MatrixXd& m) {
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rm = m;
+    w.Key(key).Matrix(std::span<const double>(rm.data(), static_cast<size_t>(rm.size())), static_cast<size_t>(rm.rows()), static_cast<size_t>(rm.cols()));
+  };
+  w.BeginObject();
+  matrix("A", A);
+  matrix("B", B);
+  matrix("C", C);
+  matrix("Q", Q);
+  matrix("R", R);
+  matrix("W", W);
+  matrix("N", N);
+  matrix("K", K);
+  matrix("L", L);
+  w.Key("closed_loop_poles").BeginArray();
+  for (auto p : closed_loop_poles) w.BeginArray().Number(p.real()).Number(p.imag()).EndArray();
+  w.EndArray().EndObject();
+  return w.str();
 }
 
 LqgLaw::LqgLaw(const LqgConfig& config) : config_(config), model_(MakeLqgModel(config)) {

@@ -46,6 +46,9 @@ struct LqgDesign {
 
   /// @throws std::invalid_argument naming what is wrong (weights, a failed Riccati solution).
   static LqgDesign Synthesize(const LqgConfig& config, const plants::Plant& model);
+  /// `rotorlab design --json`: {"A","B","C","Q","R","W","N","K","L","closed_loop_poles"}, matrices as
+  /// arrays of rows, poles as [re, im] pairs; u = u° − K (x̂ − x°) and L the estimator gain.
+  [[nodiscard]] std::string Json() const;
 };
 
 /// The TRMS model the LQG predicts with, built from the config (T-B or T-A).

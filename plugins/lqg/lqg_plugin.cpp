@@ -42,6 +42,7 @@ class LqgPlugin final : public rotorlab::plugin::Controller {
     std::swap(*law_, static_cast<LawBlock&>(block).law);  // moves of heap pointers: no allocation
     (void)Activate(seed);
   }
+  std::string Describe(const std::string& what) const override { return what == "design" ? law_->design().Json() : ""; }
   rl_status Activate(const rl_seed& seed) noexcept override {
     law_->Activate({seed.y[0], seed.y[1]}, {seed.r[0], seed.r[1]}, {seed.u_last[0], seed.u_last[1]});
     return RL_OK;

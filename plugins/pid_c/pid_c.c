@@ -211,6 +211,6 @@ static void release_params(rl_instance* self, rl_param_block* block) {
 __attribute__((visibility("default"))) const rl_plugin* rotorlab_plugin_entry(void) {
   static const rl_plugin table = {RL_PLUGIN_ABI_VERSION, sizeof(rl_plugin), "pid_c", "1.0.0", 0, 0, 0, kSchema,
                                   sizeof kSchema / sizeof kSchema[0], create, configure, activate, update, deactivate, destroy,
-                                  prepare_params, apply_params, release_params};
+                                  prepare_params, apply_params, release_params, NULL};
   return &table;
 }

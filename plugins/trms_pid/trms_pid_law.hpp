@@ -35,6 +35,7 @@ class TrmsPidLaw {
   std::array<double, 2> Update(const std::array<double, 2>& y, const std::array<double, 2>& r, double dt_s) noexcept;
 
   [[nodiscard]] double main_feedforward() const noexcept { return feedforward_main_; }
+  [[nodiscard]] const TrmsPidConfig& config() const noexcept { return config_; }
 
  private:
   void RefreshTrim(double elevation_ref_rad) noexcept;

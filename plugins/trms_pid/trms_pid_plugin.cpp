@@ -4,6 +4,7 @@
 #include <optional>
 #include <utility>
 
+#include "rotorlab/common/json.hpp"
 #include "rotorlab/plugin.hpp"
 #include "trms_pid_law.hpp"
 
@@ -66,6 +67,27 @@ class TrmsPidPlugin final : public rotorlab::plugin::Controller {
   void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
 
   std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
+
+  // `rotorlab design --json`: the gains and limits in effect.
+  std::string Describe(const std::string& what) const override {
+    if (what != "design") return "";
+    const auto& c = law_->config();
+    rotorlab::json::Writer w;
+    auto gains = [&w](const char* axis, const rotorlab::control::PidGains& g) {
+      w.Key(axis).BeginObject().Key("kp").Number(g.kp).Key("ki").Number(g.ki).Key("kd").Number(g.kd).Key("tf_s").Number(g.tf_s);
+      w.Key("tt_s").Number(g.tt_s).Key("u_min").Number(g.u_min).Key("u_max").Number(g.u_max).EndObject();
+    };
+    w.BeginObject().Key("gains").BeginObject();
+    gains("az", c.azimuth);
+    gains("el", c.elevation);
+    w.EndObject().Key("lead").BeginObject().Key("az").BeginObject().Key("lead_s").Number(c.lead_az_s).Key("lag_s").Number(c.lag_az_s).EndObject();
+    w.Key("el").BeginObject().Key("lead_s").Number(c.lead_el_s).Key("lag_s").Number(c.lag_el_s).EndObject().EndObject();
+    w.Key("limits").BeginObject().Key("u_min").Numbers(std::span<const double>(rig().u_min, rig().n_u));
+    w.Key("u_max").Numbers(std::span<const double>(rig().u_max, rig().n_u)).EndObject();
+    const char* aw = c.azimuth.anti_windup == AntiWindup::kNone ? "none" : c.azimuth.anti_windup == AntiWindup::kConditional ? "conditional" : "back_calculation";
+    w.Key("anti_windup").String(aw).Key("trim_feedforward").Bool(c.trim_feedforward).EndObject();
+    return w.str();
+  }
 
   void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
     std::swap(*law_, static_cast<LawBlock&>(block).law);  // values only: no allocation

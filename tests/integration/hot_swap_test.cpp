@@ -161,6 +161,7 @@ TEST(HotSwap, LockstepBumpsBadPluginsRebuildsParamsAndFaults) {
   };
   swap("pid_b", "pid_b");  // the same law, a second instance
   swap("pid_c", "pid_c");  // the C plugin: another implementation, no trim feedforward
+  swap("lqg", "lqg");      // the LQG: an estimator and synthesized gains, seeded where the rig is
   swap("pid", "pid");
   EXPECT_EQ(e.active_controller(), "pid");
 
@@ -256,14 +257,16 @@ TEST(HotSwap, LockstepBumpsBadPluginsRebuildsParamsAndFaults) {
   ASSERT_GE(rows.size(), last_cycle);
   const double steady = SteadyVariation(rows, at["pid_b"] - 1000, at["pid_b"] - 1);
   const double bump_same = StepAt(rows, at["pid_b"]), bump_c = StepAt(rows, at["pid_c"]), bump_back = StepAt(rows, at["pid"]);
+  const double bump_lqg = StepAt(rows, at["lqg"]);
   const double bump_params = StepAt(rows, at["params"]), bump_nan = StepAt(rows, at["bad_nan"] + 21);
-  std::printf("actuator step at the swap [drive units]: steady-state variation %.2e; pid->pid_b %.2e, pid_b->pid_c %.2e, pid_c->pid %.2e; "
-              "params %.2e; rollback from bad_nan %.2e\n",
-              steady, bump_same, bump_c, bump_back, bump_params, bump_nan);
+  std::printf("actuator step at the swap [drive units]: steady-state variation %.2e; pid->pid_b %.2e, pid_b->pid_c %.2e, pid_c->lqg %.2e, "
+              "lqg->pid %.2e; params %.2e; rollback from bad_nan %.2e\n",
+              steady, bump_same, bump_c, bump_lqg, bump_back, bump_params, bump_nan);
   // Stated bounds: the same law hands over within 1e-6 drive units, another law within 1e-3.
   EXPECT_LT(bump_same, 1e-6);
   EXPECT_LT(bump_c, 1e-3);
   EXPECT_LT(bump_back, 1e-3);
+  EXPECT_LT(bump_lqg, 1e-3);
   EXPECT_LT(bump_params, 1e-3);
   EXPECT_LT(bump_nan, 1e-3);
   // No period without a controller from steady state until the deliberate fault.

@@ -69,7 +69,7 @@ extern "C" __attribute__((visibility("default"))) int not_a_rotorlab_plugin(void
 extern "C" __attribute__((visibility("default"))) const rl_plugin* rotorlab_plugin_entry(void) {
   using T = ::rotorlab::plugin::detail::Trampolines<TestPlugin>;
   static const rl_plugin table{99, sizeof(rl_plugin), "bad_abi", "1", 0, 0, 0, kSchema, 1, &T::Create, &T::Configure, &T::Activate,
-                               &T::Update, &T::Deactivate, &T::Destroy, nullptr, nullptr, nullptr};
+                               &T::Update, &T::Deactivate, &T::Destroy, nullptr, nullptr, nullptr, nullptr};
   return &table;
 }
 #elif TEST_PLUGIN_KIND_bad_dims

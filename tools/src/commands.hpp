@@ -41,6 +41,9 @@ struct CommandOptions {
 /// Exit 0 applied, 2 no answer, 4 refused by the daemon (its code and reason printed).
 int RunCommand(const ConnectOptions& connect, const CommandOptions& command);
 
+/// `rotorlab design`: exit 0, 1 unknown controller, 3 no such report.
+int RunDesign(const std::string& config_path, const std::string& controller, const std::string& what, bool json);
+
 int RunMonitor(const ConnectOptions& connect, const MonitorOptions& options);
 int RunStatus(const ConnectOptions& connect, bool json);
 

@@ -73,6 +73,15 @@ int main(int argc, char** argv) {
   auto* stop = app.add_subcommand("stop", "stop the daemon; the rig goes to its safe output");
   add_command(stop);
 
+  // Controller design reports: no rig, no DDS.
+  std::string design_config, design_controller, design_what = "design";
+  bool design_json = false;
+  auto* design = app.add_subcommand("design", "what a configured controller synthesizes at configure time (gains, estimator, poles)");
+  design->add_option("config", design_config, "deployment file")->required();
+  design->add_option("--controller", design_controller, "a [controllers.NAME] of the deployment")->required();
+  design->add_flag("--json", design_json, "print only the JSON report");
+  design->add_option("--report", design_what, "which report (default: design)");
+
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;
   auto* plant_cmd = app.add_subcommand("plant", "the plant models: info, linearize, trim");
@@ -129,6 +138,7 @@ int main(int argc, char** argv) {
       cmd.verb = "stop";
       return rotorlab::tools::RunCommand(connect, cmd);
     }
+    if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_what, design_json);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
     if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
     if (plant_trim->parsed()) return rotorlab::tools::RunPlantTrim(plant, trim_elevation, trim_altitude);

@@ -99,6 +99,9 @@ class ControllerInstance {
   /// Non-RT.
   void ReleaseParams(rl_param_block* block) noexcept { table_->release_params(instance_, block); }
 
+  /// Non-RT. The plugin's JSON report of `what` ("design"); "" if it has none.
+  [[nodiscard]] std::string Describe(const std::string& what) const;
+
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] const std::string& plugin() const noexcept { return plugin_; }
   [[nodiscard]] const rl_plugin& table() const noexcept { return *table_; }

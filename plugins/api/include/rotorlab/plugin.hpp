@@ -124,6 +124,8 @@ class Controller {
   /// RT. Exchange the current parameters with the block's (so that applying it again rolls back)
   /// and restart bumplessly from the seed. Must not allocate.
   virtual void ApplyParams(ParamBlock&, const rl_seed&) noexcept {}
+  /// Non-RT. A JSON report of what Configure synthesized ("design"), or "" for nothing.
+  virtual std::string Describe(const std::string& /*what*/) const { return ""; }
 
   [[nodiscard]] const rl_rig_info& rig() const noexcept { return rig_; }
 
@@ -193,6 +195,15 @@ struct Trampolines {
     reinterpret_cast<T*>(self)->ApplyParams(*reinterpret_cast<ParamBlock*>(block), *seed);
   }
   static void Release(rl_instance*, rl_param_block* block) noexcept { delete reinterpret_cast<ParamBlock*>(block); }
+  static size_t Describe(rl_instance* self, const char* what, char* buf, size_t len) noexcept {
+    try {
+      const std::string report = reinterpret_cast<T*>(self)->Describe(what != nullptr ? what : "design");
+      if (buf != nullptr && len > 0) std::snprintf(buf, len, "%s", report.c_str());
+      return report.empty() ? 0 : report.size() + 1;
+    } catch (...) {
+      return 0;
+    }
+  }
 };
 }  // namespace detail
 
@@ -206,6 +217,6 @@ struct Trampolines {
     static const rl_plugin table{RL_PLUGIN_ABI_VERSION, sizeof(rl_plugin), name_str, version_str, ny, nr, nu,    \
                                  schema_array, sizeof(schema_array) / sizeof(schema_array[0]), &T::Create,       \
                                  &T::Configure, &T::Activate, &T::Update, &T::Deactivate, &T::Destroy,           \
-                                 &T::Prepare, &T::Apply, &T::Release};                                           \
+                                 &T::Prepare, &T::Apply, &T::Release, &T::Describe};                              \
     return &table;                                                                                               \
   }

@@ -10,7 +10,8 @@
  *   activate, apply_params                   RT thread; must not allocate or block
  *   update                                   RT thread; must not allocate, block, lock or log;
  *                                            bounded time
- * Version 2 added the parameter schema and live parameters (prepare/apply/release_params).
+ * Version 2 added the parameter schema, live parameters (prepare/apply/release_params) and
+ * describe (the design report).
  * A plugin never creates threads: the executive owns time and ordering.
  */
 #ifndef ROTORLAB_PLUGIN_API_H
@@ -128,6 +129,11 @@ typedef struct rl_plugin {
   void (*apply_params)(rl_instance* self, rl_param_block* block, const rl_seed* seed);
   /* Non-RT. */
   void (*release_params)(rl_instance* self, rl_param_block* block);
+
+  /* Non-RT, may be NULL. A JSON report of what configure synthesized, for `rotorlab design`:
+   * `what` is "design" (or e.g. "surface"). Writes at most buf_len bytes including the NUL and
+   * returns the length the whole report needs (0: nothing to report for `what`). */
+  size_t (*describe)(rl_instance* self, const char* what, char* buf, size_t buf_len);
 } rl_plugin;
 
 typedef const rl_plugin* (*rl_plugin_entry_fn)(void);

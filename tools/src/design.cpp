@@ -1,0 +1,51 @@
+// `rotorlab design CONFIG --controller NAME [--json]`: create and configure the controller exactly
+// as rotorlabd would (the same plugin, loaded by name from the same directory, with the rig's
+// dimensions and limits from the deployment's plant) and print what its configure synthesized,
+// as the plugin reports it (ABI `describe`). No daemon, no RouDi, no DDS.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "rotorlab/config/deployment.hpp"
+#include "rotorlab/daemon/plugin_host.hpp"
+#include "rotorlab/plants/plant_factory.hpp"
+
+namespace rotorlab::tools {
+
+int RunDesign(const std::string& config_path, const std::string& controller, const std::string& what, bool json) {
+  const config::Deployment d = config::LoadDeployment(config_path);
+  const config::ControllerConfig* c = d.FindController(controller);
+  if (c == nullptr) {
+    std::string known;
+    for (const auto& k : d.controllers) known += (known.empty() ? "" : ", ") + k.name;
+    std::fprintf(stderr, "rotorlab design: no controller '%s' in %s (configured: %s)\n", controller.c_str(), config_path.c_str(), known.c_str());
+    return 1;
+  }
+  std::unique_ptr<plants::Plant> plant;
+  try {
+    plant = plants::MakePlant(d.rig.plant, d.plant);
+  } catch (const SettingError& e) {
+    throw config::PlantSettingError(d, e);
+  }
+  daemon::RigShape rig;
+  rig.rig_name = d.rig.name;
+  rig.plant = d.rig.plant;
+  rig.n_y = rig.n_r = static_cast<uint32_t>(plant->num_outputs());
+  rig.n_u = static_cast<uint32_t>(plant->num_inputs());
+  rig.period_s = 1.0 / d.executive.rate_hz;
+  for (size_t i = 0; i < plant->num_inputs(); ++i) {
+    rig.u_min.push_back(plant->input_min(i));
+    rig.u_max.push_back(plant->input_max(i));
+  }
+  daemon::PluginLoader loader(d.executive.plugin_dir.empty() ? daemon::DefaultPluginDir() : d.executive.plugin_dir);
+  const daemon::ControllerInstance instance(loader.Load(c->plugin), rig, *c);
+  const std::string report = instance.Describe(what);
+  if (report.empty()) {
+    std::fprintf(stderr, "rotorlab design: controller '%s' (plugin %s) has no '%s' report\n", controller.c_str(), c->plugin.c_str(), what.c_str());
+    return 3;
+  }
+  if (!json) std::printf("controller '%s' (plugin %s %s), %s:\n", controller.c_str(), c->plugin.c_str(), instance.table().version, what.c_str());
+  std::printf("%s\n", report.c_str());
+  return 0;
+}
+
+}  // namespace rotorlab::tools
