@@ -31,6 +31,8 @@ bench: build
 	bench/lockstep.sh $(BUILD) 60
 	bench/latency.sh --build $(BUILD) --seconds 60
 	bench/swap.sh $(BUILD) 5000
+	$(BUILD)/bench/bench_plugin_update
+	bench/lqg_synthesis.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

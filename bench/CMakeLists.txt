@@ -9,3 +9,8 @@ add_executable(rotorlab-bench-pingpong iox_pingpong.cpp)
 target_link_libraries(rotorlab-bench-pingpong PRIVATE rotorlab::ipc rotorlab::rt rotorlab::common CLI11::CLI11)
 rotorlab_target_defaults(rotorlab-bench-pingpong)
 set_target_properties(rotorlab-bench-pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+add_executable(bench_plugin_update plugin_update.cpp)
+target_link_libraries(bench_plugin_update PRIVATE rotorlab_lqg_law rotorlab_trms_pid_law benchmark::benchmark)
+rotorlab_target_defaults(bench_plugin_update)
+set_target_properties(bench_plugin_update PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

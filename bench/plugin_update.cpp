@@ -1,0 +1,52 @@
+// Update time of each controller law (issue 6) and the LQG's synthesis time. The synthesis is
+// held against Octave's control package doing the same lqr + lqe in the same run
+// (bench/lqg_synthesis.sh prints the ratio); update times are per 1 ms control period.
+#include <benchmark/benchmark.h>
+
+#include "lqg_law.hpp"
+#include "trms_pid_law.hpp"
+
+namespace {
+
+rotorlab::plugins::LqgConfig Thesis(bool integral) {
+  rotorlab::plugins::LqgConfig c;
+  c.q = {100, 5, 1, 1, 1, 1};
+  c.r = {1, 1};
+  c.w = {1, 1, 1, 1, 1, 1};
+  c.n = {1, 1};
+  c.integral = integral;
+  return c;
+}
+
+void TrmsPidUpdate(benchmark::State& state) {
+  rotorlab::plugins::TrmsPidLaw law{rotorlab::plugins::TrmsPidConfig{}};
+  law.Activate({0.2, 0.3}, {0.2, 0.3}, {0.69, 0.0});
+  double t = 0;
+  for (auto _ : state) {
+    t += 1e-3;
+    benchmark::DoNotOptimize(law.Update({0.2 + 1e-3 * std::sin(t), 0.3}, {0.2, 0.3}, 1e-3));
+  }
+}
+
+void LqgUpdate(benchmark::State& state) {
+  rotorlab::plugins::LqgLaw law(Thesis(state.range(0) != 0));
+  law.Activate({0.2, 0.3}, {0.2, 0.3}, {0.69, 0.0});
+  double t = 0;
+  for (auto _ : state) {
+    t += 1e-3;
+    benchmark::DoNotOptimize(law.Update({0.2 + 1e-3 * std::sin(t), 0.3}, {0.2, 0.3}, 1e-3));
+  }
+}
+
+void LqgSynthesis(benchmark::State& state) {
+  const auto c = Thesis(false);
+  const auto model = rotorlab::plugins::MakeLqgModel(c);
+  for (auto _ : state) benchmark::DoNotOptimize(rotorlab::plugins::LqgDesign::Synthesize(c, *model));
+}
+
+}  // namespace
+
+BENCHMARK(TrmsPidUpdate);
+BENCHMARK(LqgUpdate)->Arg(0)->Arg(1)->ArgName("integral");
+BENCHMARK(LqgSynthesis)->Unit(benchmark::kMicrosecond);
+BENCHMARK_MAIN();
