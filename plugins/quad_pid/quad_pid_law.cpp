@@ -1,0 +1,58 @@
+#include "quad_pid_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rotorlab::plugins {
+
+namespace quad = plants::quadrotor;
+
+std::array<double, 4> QuadPidLaw::Errors(const Outputs& y, const Outputs& r) noexcept {
+  return {r[2] - y[2], r[3] - y[3], r[4] - y[4], r[5] - y[5]};
+}
+
+void QuadPidLaw::Activate(const Outputs& y, const Outputs& r, const Speeds& u_last) noexcept {
+  const auto e = Errors(y, r);
+  last_error_ = e;
+  derivative_ = {};
+  primed_ = true;
+  integral_ = {};
+  const auto& v = config_.vehicle;
+  const quad::Wrench w = quad::Mix(u_last, v);
+  const double weight = v.mass_kg * v.gravity_mps2;
+  if (w.thrust_n < 0.5 * weight) return;  // on the ground: start from the feedforward
+  const double tilt = std::max(std::cos(y[3]) * std::cos(y[4]), config_.min_tilt_factor);
+  const std::array<double, 4> wanted{w.thrust_n * tilt - weight, w.roll_n, w.pitch_n, w.yaw_nm};
+  for (size_t a = 0; a < 4; ++a) {
+    if (config_.ki[a] != 0.0) integral_[a] = (wanted[a] - config_.kp[a] * e[a]) / config_.ki[a];
+  }
+}
+
+QuadPidLaw::Speeds QuadPidLaw::Update(const Outputs& y, const Outputs& r, double dt_s) noexcept {
+  const auto e = Errors(y, r);
+  std::array<double, 4> pid{};
+  const double alpha = dt_s / (config_.derivative_tau_s + dt_s);  // first-order low-pass of the backward difference
+  for (size_t a = 0; a < 4; ++a) {
+    const double raw = primed_ ? (e[a] - last_error_[a]) / dt_s : 0.0;
+    derivative_[a] += alpha * (raw - derivative_[a]);
+    pid[a] = config_.kp[a] * e[a] + config_.ki[a] * integral_[a] + config_.kd[a] * derivative_[a];
+  }
+  last_error_ = e;
+  primed_ = true;
+  const auto& v = config_.vehicle;
+  const double tilt = std::max(std::cos(y[3]) * std::cos(y[4]), config_.min_tilt_factor);
+  const quad::Wrench wrench{(v.mass_kg * v.gravity_mps2 + pid[kZ]) / tilt, pid[kRoll], pid[kPitch], pid[kYaw]};
+  Speeds speeds{};
+  quad::InverseMix(wrench, speeds, v);
+  // Saturated if some rotor was clipped: then no integration (conditional anti-windup).
+  const quad::Wrench achieved = quad::Mix(speeds, v);
+  const bool saturated = std::abs(achieved.thrust_n - wrench.thrust_n) > 1e-6 * std::max(1.0, std::abs(wrench.thrust_n)) ||
+                         std::abs(achieved.roll_n - wrench.roll_n) > 1e-9 || std::abs(achieved.pitch_n - wrench.pitch_n) > 1e-9 ||
+                         std::abs(achieved.yaw_nm - wrench.yaw_nm) > 1e-9;
+  for (size_t a = 0; a < 4; ++a) {
+    if (!saturated && std::abs(e[a]) < config_.integrate_below[a]) integral_[a] += e[a] * dt_s;
+  }
+  return speeds;
+}
+
+}  // namespace rotorlab::plugins

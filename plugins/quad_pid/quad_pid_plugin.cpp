@@ -1,0 +1,88 @@
+// Plugin shell of QuadPidLaw (thesis ch. 6): gains and vehicle constants in, rotor speeds out.
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <utility>
+
+#include "quad_pid_law.hpp"
+#include "rotorlab/common/json.hpp"
+#include "rotorlab/plugin.hpp"
+
+namespace {
+
+using rotorlab::plugin::ParamSet;
+using rotorlab::plugins::QuadPidConfig;
+using rotorlab::plugins::QuadPidLaw;
+
+constexpr rl_param_schema kSchema[] = {
+    {"kp", RL_PARAM_NUMBERS, "", 0, 1e4, 0, nullptr, nullptr, "proportional gains for [z, roll, pitch, yaw]; thesis 5, 3, 3, 3"},
+    {"ki", RL_PARAM_NUMBERS, "", 0, 1e4, 0, nullptr, nullptr, "integral gains; thesis 0.3, 0.5, 0.5, 0.5"},
+    {"kd", RL_PARAM_NUMBERS, "", 0, 1e4, 0, nullptr, nullptr, "derivative gains; thesis 0.5, 1.5, 1.5, 1.5"},
+    {"integrate_below", RL_PARAM_NUMBERS, "m, rad", 0, 100, 0.3, nullptr, nullptr, "conditional integration thresholds"},
+    {"derivative_tau", RL_PARAM_NUMBER, "s", 0, 1, 0.01, nullptr, nullptr, "derivative low-pass time constant"},
+    {"mass", RL_PARAM_NUMBER, "kg", 0.01, 100, 0.68, nullptr, nullptr, "vehicle mass for the gravity feedforward"},
+};
+
+struct LawBlock final : rotorlab::plugin::ParamBlock {
+  explicit LawBlock(const QuadPidConfig& c) : law(c) {}
+  QuadPidLaw law;
+};
+
+class QuadPidPlugin final : public rotorlab::plugin::Controller {
+ public:
+  using Controller::Controller;
+
+  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
+  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
+  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
+    std::swap(*law_, static_cast<LawBlock&>(block).law);
+    (void)Activate(seed);
+  }
+  std::string Describe(const std::string& what) const override {
+    if (what != "design") return "";
+    const auto& c = law_->config();
+    rotorlab::json::Writer w;
+    w.BeginObject().Key("axes").BeginArray().String("z").String("roll").String("pitch").String("yaw").EndArray();
+    w.Key("gains").BeginObject().Key("kp").Numbers(c.kp).Key("ki").Numbers(c.ki).Key("kd").Numbers(c.kd).EndObject();
+    w.Key("integrate_below").Numbers(c.integrate_below).Key("derivative_tau_s").Number(c.derivative_tau_s);
+    w.Key("limits").BeginObject().Key("rotor_speed_min").Number(0.0).Key("rotor_speed_max").Number(c.vehicle.max_speed_radps).EndObject();
+    w.Key("hover_speed_radps").Number(rotorlab::plants::quadrotor::HoverSpeed(c.vehicle)).EndObject();
+    return w.str();
+  }
+  rl_status Activate(const rl_seed& seed) noexcept override {
+    law_->Activate(Outputs(seed.y), Outputs(seed.r), {seed.u_last[0], seed.u_last[1], seed.u_last[2], seed.u_last[3]});
+    return RL_OK;
+  }
+  rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept override {
+    const auto u = law_->Update(Outputs(in.y), Outputs(in.r), in.dt_s);
+    bool finite = true;
+    for (size_t i = 0; i < 4; ++i) {
+      out.u[i] = u[i];
+      finite = finite && std::isfinite(u[i]);
+    }
+    return finite ? RL_OK : RL_ERR_NUMERIC;
+  }
+
+ private:
+  static QuadPidLaw::Outputs Outputs(const double* v) noexcept { return {v[0], v[1], v[2], v[3], v[4], v[5]}; }
+  QuadPidConfig ReadConfig(ParamSet& p) const {
+    QuadPidConfig c;
+    auto four = [&p](const char* key, std::array<double, 4>& dst, double max) {
+      const auto v = p.Numbers(key, std::vector<double>(dst.begin(), dst.end()), 4, 0.0, max);
+      std::copy(v.begin(), v.end(), dst.begin());
+    };
+    four("kp", c.kp, 1e4);
+    four("ki", c.ki, 1e4);
+    four("kd", c.kd, 1e4);
+    four("integrate_below", c.integrate_below, 100.0);
+    c.derivative_tau_s = p.Number("derivative_tau", 0.01, 0.0, 1.0, "s");
+    c.vehicle.mass_kg = p.Number("mass", 0.68, 0.01, 100.0, "kg");
+    c.vehicle.max_speed_radps = rig().u_max[0];  // the rig's rotor-speed limit
+    return c;
+  }
+  std::optional<QuadPidLaw> law_;
+};
+
+}  // namespace
+
+ROTORLAB_EXPORT_CONTROLLER(QuadPidPlugin, "quad_pid", "1.0.0", 6, 6, 4, kSchema)
