@@ -8,7 +8,7 @@
 
 #include <chrono>
 #include <csignal>
-#include <regex>
+#include <cctype>
 #include <thread>
 
 #include "child_process.hpp"
@@ -20,10 +20,15 @@ namespace {
 constexpr int kDomain = 47;
 const std::string kBin = ROTORLAB_BIN_DIR;
 
+// The unsigned integer after "key": in a flat JSON text (no std::regex: GCC 12 warns falsely inside
+// it under the sanitizers, and -Werror is on).
 uint64_t Field(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\":([0-9]+)"))) return UINT64_MAX;
-  return std::stoull(m[1]);
+  const std::string needle = "\"" + key + "\":";
+  const auto at = json.find(needle);
+  if (at == std::string::npos || at + needle.size() >= json.size() || !std::isdigit(static_cast<unsigned char>(json[at + needle.size()]))) {
+    return UINT64_MAX;
+  }
+  return std::stoull(json.substr(at + needle.size()));
 }
 
 std::string Status(const std::string& config, const std::string& scratch) {
@@ -56,8 +61,13 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
   EXPECT_LE(Field(before, "cycle") - Field(before, "sensor_samples"), 5u) << before;
   EXPECT_EQ(Field(before, "missed"), 0u) << before;
   EXPECT_NE(before.find("\"safety\":\"ok\""), std::string::npos) << before;
-  EXPECT_TRUE(std::regex_search(before, std::regex(R"("timing":\{"wake_latency_us":\{"p50":[0-9.e+-]+,"p99":[0-9.e+-]+,"p999":[0-9.e+-]+,"max":[0-9.e+-]+\},"sample_age_us":\{)")))
-      << before;
+  // The documented shape: "timing":{"wake_latency_us":{"p50":…,"p99":…,"p999":…,"max":…},"sample_age_us":{…
+  size_t at = before.find("\"timing\":{\"wake_latency_us\":{\"p50\":");
+  ASSERT_NE(at, std::string::npos) << before;
+  for (const char* key : {"\"p99\":", "\"p999\":", "\"max\":", "},\"sample_age_us\":{\"p50\":"}) {
+    at = before.find(key, at);
+    ASSERT_NE(at, std::string::npos) << key << " in " << before;
+  }
 
   // The simulator freezes for 0.5 s: each 50 ms wait without a sample is a missed one.
   sim.Signal(SIGSTOP);

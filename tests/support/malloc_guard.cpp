@@ -92,6 +92,15 @@ GuardCounts DisarmMallocGuard() noexcept {
 
 }  // namespace rotorlab::testing
 
+#if defined(__SANITIZE_ADDRESS__)
+namespace rotorlab::testing {
+bool MallocGuardActive() noexcept { return false; }
+}  // namespace rotorlab::testing
+#else
+namespace rotorlab::testing {
+bool MallocGuardActive() noexcept { return true; }
+}  // namespace rotorlab::testing
+
 extern "C" {
 
 void* malloc(size_t n) {
@@ -133,3 +142,4 @@ int pthread_mutex_trylock(pthread_mutex_t* m) {
 }
 
 }  // extern "C"
+#endif  // __SANITIZE_ADDRESS__

@@ -19,6 +19,11 @@ struct GuardCounts {
   uint64_t iceoryx_mutex_locks;  ///< locks called from inside libiceoryx_* (its ports' ThreadSafePolicy)
 };
 
+/// False in AddressSanitizer builds: ASan owns malloc there, so the guard does not interpose and
+/// counts nothing; tests then skip their allocation assertions (the ASan run checks memory, the
+/// normal run checks allocations).
+bool MallocGuardActive() noexcept;
+
 /// Start counting on the thread named `thread_name` (at most 15 characters).
 void ArmMallocGuard(const char* thread_name) noexcept;
 /// Stop counting and return what was counted since ArmMallocGuard.
