@@ -40,7 +40,7 @@ int CollectIceoryx(dl_phdr_info* info, size_t, void*) {
   return 0;
 }
 
-bool FromIceoryx(const void* caller) noexcept {
+[[maybe_unused]] bool FromIceoryx(const void* caller) noexcept {
   const auto pc = reinterpret_cast<uintptr_t>(caller);
   for (int i = 0; i < g_iceoryx_count; ++i) {
     if (pc >= g_iceoryx[i].begin && pc < g_iceoryx[i].end) return true;
@@ -50,7 +50,7 @@ bool FromIceoryx(const void* caller) noexcept {
 thread_local bool t_is_target = false;  // cached once the name matched (names are set once)
 thread_local bool t_in_hook = false;
 
-bool OnTarget() noexcept {
+[[maybe_unused]] bool OnTarget() noexcept {
   if (!g_armed.load(std::memory_order_relaxed) || t_in_hook) return false;
   if (t_is_target) return true;
   char name[16] = {};
