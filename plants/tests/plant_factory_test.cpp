@@ -62,7 +62,8 @@ TEST(PlantFactory, NominalValuesThenScales) {
   PlantSettings ta{"trms", {{"model", std::string("TA"), 2}}, {}, {{"I1", 2.0, 5}}};
   EXPECT_DOUBLE_EQ(dynamic_cast<const rotorlab::plants::trms_ta::TrmsTA&>(*MakePlant("trms", ta)).params().i1_kgm2, 0.136);
   PlantSettings ce{"ce150", {{"inertia_mode", std::string("reciprocal"), 2}, {"gyro_sign", -1.0, 3}}, {{"tau_g", 0.05, 6}}, {}};
-  const auto& cp = dynamic_cast<const rotorlab::plants::ce150::Ce150&>(*MakePlant("ce150", ce)).params();
+  const auto ce_plant = MakePlant("ce150", ce);  // kept: params() refers into it
+  const auto& cp = dynamic_cast<const rotorlab::plants::ce150::Ce150&>(*ce_plant).params();
   EXPECT_TRUE(cp.reciprocal_inertia);
   EXPECT_EQ(cp.gyro_sign, -1.0);
   EXPECT_EQ(cp.tau_g, 0.05);

@@ -71,11 +71,14 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
 
   // The simulator freezes for 0.5 s: each 50 ms wait without a sample is a missed one.
   sim.Signal(SIGSTOP);
+  const auto frozen_at = std::chrono::steady_clock::now();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const std::string frozen = Status(config, dir + "/s2");
+  const double frozen_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - frozen_at).count();
   sim.Signal(SIGCONT);
+  // One miss per 50 ms timeout while frozen (≥ 0.5 s, plus however long the status query took).
   EXPECT_GE(Field(frozen, "missed"), 6u) << frozen;
-  EXPECT_LE(Field(frozen, "missed"), 12u) << frozen;
+  EXPECT_LE(static_cast<double>(Field(frozen, "missed")), frozen_s / 0.05 + 2) << frozen;
   EXPECT_NE(frozen.find("\"safety\":\"sensor_stale\""), std::string::npos) << frozen;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const std::string back = Status(config, dir + "/s3");
