@@ -71,14 +71,14 @@ Result<RiccatiSolution, RiccatiError> Solve(bool discrete, const Eigen::MatrixXd
   return sol;
 }
 
-std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXd& m) {
+}  // namespace
+
+std::vector<std::complex<double>> SortedEigenvalues(const Eigen::MatrixXd& m) {
   const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(m).eigenvalues();
   std::vector<std::complex<double>> out(ev.data(), ev.data() + ev.size());
   std::sort(out.begin(), out.end(), [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
   return out;
 }
-
-}  // namespace
 
 const char* RiccatiErrorText(RiccatiError e) noexcept {
   switch (e) {
@@ -110,7 +110,7 @@ Result<Gain, RiccatiError> Lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
   Gain g;
   g.X = sol.value().X;
   g.K = R.ldlt().solve(B.transpose() * g.X + Nm.transpose());
-  g.poles = Eigenvalues(A - B * g.K);
+  g.poles = SortedEigenvalues(A - B * g.K);
   return g;
 }
 
@@ -122,7 +122,7 @@ Result<Gain, RiccatiError> Dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   Gain g;
   g.X = sol.value().X;
   g.K = (R + B.transpose() * g.X * B).ldlt().solve(B.transpose() * g.X * A + Nm.transpose());
-  g.poles = Eigenvalues(A - B * g.K);
+  g.poles = SortedEigenvalues(A - B * g.K);
   return g;
 }
 
@@ -137,7 +137,7 @@ Result<Gain, RiccatiError> Lqe(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
   Gain g;
   g.X = sol.value().X;
   g.K = V.ldlt().solve(C * g.X).transpose();  // L = P Cᵀ V⁻¹
-  g.poles = Eigenvalues(A - g.K * C);
+  g.poles = SortedEigenvalues(A - g.K * C);
   return g;
 }
 

@@ -43,13 +43,6 @@ bool TrimAt(const LqgConfig& c, const plants::Plant& model, double el, Eigen::Ve
   return model.Trim(el, std::span<double>(x.data(), static_cast<size_t>(x.size())), std::span<double>(u.data(), 2)).ok();
 }
 
-std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXd& m) {
-  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(m).eigenvalues();
-  std::vector<std::complex<double>> out(ev.data(), ev.data() + ev.size());
-  std::sort(out.begin(), out.end(), [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
-  return out;
-}
-
 }  // namespace
 
 std::unique_ptr<plants::Plant> MakeLqgModel(const LqgConfig& c) {
@@ -116,7 +109,7 @@ LqgDesign LqgDesign::Synthesize(const LqgConfig& c, const plants::Plant& model) 
   const auto l = control::Lqe(d.A, {}, d.C, d.W, d.N);
   if (!l.ok()) throw std::invalid_argument(std::string("Kalman filter: ") + control::RiccatiErrorText(l.error()));
   d.L = l.value().K;
-  d.estimator_poles = Eigenvalues(d.A - d.L * d.C);
+  d.estimator_poles = control::SortedEigenvalues(d.A - d.L * d.C);
   return d;
 }
 

@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "lqg_law.hpp"
-#include "rotorlab/plugin.hpp"
+#include "rotorlab/trms_controller.hpp"
 
 namespace {
 
@@ -32,9 +32,9 @@ struct LawBlock final : rotorlab::plugin::ParamBlock {
   LqgLaw law;
 };
 
-class LqgPlugin final : public rotorlab::plugin::Controller {
+class LqgPlugin final : public rotorlab::plugin::TrmsController<LqgLaw> {
  public:
-  using Controller::Controller;
+  using TrmsController::TrmsController;
 
   void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
   std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
@@ -43,16 +43,6 @@ class LqgPlugin final : public rotorlab::plugin::Controller {
     (void)Activate(seed);
   }
   std::string Describe(const std::string& what) const override { return what == "design" ? law_->design().Json() : ""; }
-  rl_status Activate(const rl_seed& seed) noexcept override {
-    law_->Activate({seed.y[0], seed.y[1]}, {seed.r[0], seed.r[1]}, {seed.u_last[0], seed.u_last[1]});
-    return RL_OK;
-  }
-  rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept override {
-    const auto u = law_->Update({in.y[0], in.y[1]}, {in.r[0], in.r[1]}, in.dt_s);
-    out.u[0] = u[0];
-    out.u[1] = u[1];
-    return std::isfinite(u[0]) && std::isfinite(u[1]) ? RL_OK : RL_ERR_NUMERIC;
-  }
 
  private:
   LqgConfig ReadConfig(ParamSet& p) const {
@@ -75,7 +65,6 @@ class LqgPlugin final : public rotorlab::plugin::Controller {
     c.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
     return c;  // LqgLaw's constructor synthesizes; a failed synthesis throws and is reported
   }
-  std::optional<LqgLaw> law_;
 };
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "rotorlab/common/json.hpp"
-#include "rotorlab/plugin.hpp"
+#include "rotorlab/trms_controller.hpp"
 #include "trms_pid_law.hpp"
 
 namespace {
@@ -60,9 +60,9 @@ struct LawBlock final : rotorlab::plugin::ParamBlock {
   rotorlab::plugins::TrmsPidLaw law;
 };
 
-class TrmsPidPlugin final : public rotorlab::plugin::Controller {
+class TrmsPidPlugin final : public rotorlab::plugin::TrmsController<rotorlab::plugins::TrmsPidLaw> {
  public:
-  using Controller::Controller;
+  using TrmsController::TrmsController;
 
   void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
 
@@ -110,22 +110,6 @@ class TrmsPidPlugin final : public rotorlab::plugin::Controller {
     cfg.plant.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
     return cfg;
   }
-
- public:
-  rl_status Activate(const rl_seed& seed) noexcept override {
-    law_->Activate({seed.y[0], seed.y[1]}, {seed.r[0], seed.r[1]}, {seed.u_last[0], seed.u_last[1]});
-    return RL_OK;
-  }
-
-  rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept override {
-    const auto u = law_->Update({in.y[0], in.y[1]}, {in.r[0], in.r[1]}, in.dt_s);
-    out.u[0] = u[0];
-    out.u[1] = u[1];
-    return std::isfinite(u[0]) && std::isfinite(u[1]) ? RL_OK : RL_ERR_NUMERIC;
-  }
-
- private:
-  std::optional<rotorlab::plugins::TrmsPidLaw> law_;  // built in Configure (non-RT)
 };
 
 }  // namespace

@@ -53,6 +53,9 @@ Result<Gain, RiccatiError> Lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
                                const Eigen::MatrixXd& N = {});
 Result<Gain, RiccatiError> Dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
                                 const Eigen::MatrixXd& N = {});
+/// The eigenvalues of a square matrix, sorted by real then imaginary part (for reports and tests).
+std::vector<std::complex<double>> SortedEigenvalues(const Eigen::MatrixXd& m);
+
 /// G may be empty (G = I: noise on every state, the thesis' L = I).
 Result<Gain, RiccatiError> Lqe(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& C, const Eigen::MatrixXd& W,
                                const Eigen::MatrixXd& V);
