@@ -1,0 +1,28 @@
+#pragma once
+// Step-response metrics of one output channel, for experiment reports (issue 6): from the first
+// sample at which the reference steps (or from the start, against the initial value):
+//   rise_s      10 % → 90 % of the step
+//   settling_s  last time the error is outside 2 % of the step (0 if never)
+//   overshoot   beyond the reference, as a fraction of the step (0 if none)
+//   sse         |r − y| at the end (steady-state error)
+//   iae, ise    ∫|e| dt, ∫e² dt (trapezoidal)
+// Not realtime-safe (spans of a whole run); pure.
+
+#include <span>
+
+namespace rotorlab::control {
+
+struct StepMetrics {
+  double rise_s = -1.0;  ///< −1: the output never reached 90 %
+  double settling_s = 0.0;
+  double overshoot = 0.0;
+  double sse = 0.0;
+  double iae = 0.0;
+  double ise = 0.0;
+};
+
+/// t, y, r of equal length ≥ 2, t increasing [s]. The step is r(end) − y(0); a zero step gives
+/// rise −1 and the integrals only.
+StepMetrics ComputeStepMetrics(std::span<const double> t, std::span<const double> y, std::span<const double> r);
+
+}  // namespace rotorlab::control
