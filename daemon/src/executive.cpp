@@ -468,7 +468,6 @@ void Executive::RtLoop() noexcept {
     // 4. Publish.
     PublishCommand(u, last_seq, safety == Safety::kOk ? ipc::kCommandNone : ipc::kCommandSafe);
     std::copy_n(u, n_u, last_u_);
-    std::copy_n(sample.y, n_y, last_y_);
 
     // 5. Telemetry record (drop and count when the ring is full).
     TelemetryRecord rec;

@@ -27,20 +27,21 @@ Eigen::MatrixXd Diagonal(const std::vector<double>& d, Eigen::Index n, const cha
   return v.asDiagonal();
 }
 
-// The trim state and input at elevation el for the design model (T-A without its input limit: the
-// spec's T-A design point needs −2.6 V of tail at 0.5 rad, beyond the ±2.5 V the rig allows).
-bool TrimAt(const LqgConfig& c, const plants::Plant& model, double el, Eigen::VectorXd& x, Eigen::VectorXd& u) {
-  x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_states()));
-  u = Eigen::VectorXd::Zero(2);
+// The trim state and input at elevation el (T-A without its input limit: the spec's T-A design
+// point needs −2.6 V of tail at 0.5 rad, beyond the ±2.5 V the rig allows). Realtime-safe: used at
+// the design point and whenever the reference changes.
+bool TrimAt(const LqgConfig& c, const plants::Plant& model, double el, std::span<double> x, std::span<double> u) noexcept {
+  std::fill(x.begin(), x.end(), 0.0);
   if (c.model == "TA") {
     const auto t = ta::TrimTA(el, static_cast<const ta::TrmsTA&>(model).params());
     x[ta::kEl] = el;
     x[ta::kMainMomentum] = x[ta::kReactionFilter] = t.main_momentum;
     x[ta::kTailMomentum] = t.tail_momentum;
-    u << t.main_input_v, t.tail_input_v;
+    u[0] = t.main_input_v;
+    u[1] = t.tail_input_v;
     return true;
   }
-  return model.Trim(el, std::span<double>(x.data(), static_cast<size_t>(x.size())), std::span<double>(u.data(), 2)).ok();
+  return model.Trim(el, x, u).ok();
 }
 
 }  // namespace
@@ -65,7 +66,9 @@ LqgDesign LqgDesign::Synthesize(const LqgConfig& c, const plants::Plant& model) 
     d.x_design = Eigen::VectorXd::Zero(n);  // (q°, u°) = (0, 0) as printed: not an equilibrium of T-B (D16)
     d.u_design = Eigen::VectorXd::Zero(2);
   } else if (c.nominal == "trim") {
-    if (!TrimAt(c, model, c.design_elevation_rad, d.x_design, d.u_design)) {
+    d.x_design = Eigen::VectorXd::Zero(n);
+    d.u_design = Eigen::VectorXd::Zero(2);
+    if (!TrimAt(c, model, c.design_elevation_rad, std::span<double>(d.x_design.data(), static_cast<size_t>(n)), std::span<double>(d.u_design.data(), 2))) {
       throw std::invalid_argument("design_elevation: no trim at " + std::to_string(c.design_elevation_rad) + " rad within the input limit");
     }
   } else {
@@ -156,22 +159,10 @@ void LqgLaw::RefreshNominal(const std::array<double, 2>& r) noexcept {
     // fixed buffers: no heap.
     std::array<double, 16> xs{};
     std::array<double, 2> us{};
-    bool ok = false;
-    if (config_.model == "TA") {
-      const auto t = ta::TrimTA(r[1], static_cast<const ta::TrmsTA&>(*model_).params());
-      xs[ta::kEl] = r[1];
-      xs[ta::kMainMomentum] = xs[ta::kReactionFilter] = t.main_momentum;
-      xs[ta::kTailMomentum] = t.tail_momentum;
-      us = {t.main_input_v, t.tail_input_v};
-      ok = true;
-    } else {
-      ok = model_->Trim(r[1], std::span<double>(xs.data(), static_cast<size_t>(n_x_)), us).ok();
-      if (!ok) {
-        // Unreachable (above ≈ 0.63 rad): full drive as the nominal; the loop saturates.
-        us = {config_.input_limit, 0.0};
-        xs[tb::kMainDrive] = config_.input_limit;
-        ok = true;
-      }
+    if (!TrimAt(config_, *model_, r[1], std::span<double>(xs.data(), static_cast<size_t>(n_x_)), us)) {
+      // Unreachable (T-B with the printed ω_m above ≈ 0.59 rad): full drive; the loop saturates.
+      us = {config_.input_limit, 0.0};
+      xs[tb::kMainDrive] = config_.input_limit;
     }
     for (int i = 0; i < n_x_; ++i) x_nominal_[i] = xs[static_cast<size_t>(i)];
     u_nominal_ = us;
@@ -180,7 +171,7 @@ void LqgLaw::RefreshNominal(const std::array<double, 2>& r) noexcept {
   x_nominal_[1] = r[1];
 }
 
-std::array<double, 2> LqgLaw::Control(const std::array<double, 2>&, const std::array<double, 2>&) noexcept {
+std::array<double, 2> LqgLaw::Control() const noexcept {
   const Eigen::Vector2d xi(xi_[0], xi_[1]);
   const Eigen::Vector2d u = Eigen::Vector2d(u_nominal_[0], u_nominal_[1]) - K_x_ * (x_hat_ - x_nominal_) - K_xi_ * xi;
   return {u[0], u[1]};
@@ -208,12 +199,11 @@ void LqgLaw::Activate(const std::array<double, 2>& y, const std::array<double, 2
     const Eigen::Vector2d xi = K_xi_.partialPivLu().solve(rhs);
     xi_ = {xi[0], xi[1]};
   }
-  u_last_ = u_last;
 }
 
 std::array<double, 2> LqgLaw::Update(const std::array<double, 2>& y, const std::array<double, 2>& r, double dt_s) noexcept {
   RefreshNominal(r);
-  std::array<double, 2> u = Control(y, r);
+  std::array<double, 2> u = Control();
   const double lim = config_.input_limit;
   bool saturated = false;
   for (double& v : u) {
@@ -233,7 +223,6 @@ std::array<double, 2> LqgLaw::Update(const std::array<double, 2>& y, const std::
     for (int i = 0; i < n_x_; ++i) xdot[static_cast<size_t>(i)] += L_.row(i).dot(innovation);
   };
   control::Rk4Step(f, std::span<double>(x_hat_.data(), static_cast<size_t>(n_x_)), std::span<const double>(u.data(), 2), dt_s);
-  u_last_ = u;
   return u;
 }
 

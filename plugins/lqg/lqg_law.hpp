@@ -73,7 +73,8 @@ class LqgLaw {
 
  private:
   void RefreshNominal(const std::array<double, 2>& r) noexcept;
-  std::array<double, 2> Control(const std::array<double, 2>& y, const std::array<double, 2>& r) noexcept;
+  /// u = u° − K_x (x̂ − x°) − K_ξ ξ, before saturation.
+  [[nodiscard]] std::array<double, 2> Control() const noexcept;
 
   LqgConfig config_;
   std::unique_ptr<plants::Plant> model_;
@@ -83,7 +84,7 @@ class LqgLaw {
   Eigen::Matrix<double, 2, 2> K_xi_ = Eigen::Matrix<double, 2, 2>::Zero();
   Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates, 2> L_;
   Vector x_hat_, x_nominal_;
-  std::array<double, 2> u_nominal_{}, xi_{}, u_last_{}, nominal_for_{1e300, 1e300};
+  std::array<double, 2> u_nominal_{}, xi_{}, nominal_for_{1e300, 1e300};
 };
 
 }  // namespace rotorlab::plugins

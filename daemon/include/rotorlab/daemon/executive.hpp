@@ -204,7 +204,6 @@ class Executive {
   double ramp_to_[ipc::kMaxChannels] = {};
   uint64_t ramp_start_cycle_ = 0, ramp_cycles_ = 0;
   double last_u_[ipc::kMaxChannels] = {};
-  double last_y_[ipc::kMaxChannels] = {};
   double safe_u_[ipc::kMaxChannels] = {};
   double output_min_[ipc::kMaxChannels] = {};
   double output_max_[ipc::kMaxChannels] = {};
