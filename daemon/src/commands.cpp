@@ -16,17 +16,6 @@
 namespace rotorlab::daemon {
 namespace {
 
-const char* ReasonText(uint8_t reason) {
-  switch (reason) {
-    case 1: return "non_finite_output";
-    case 2: return "controller_error";
-    case 3: return "time_budget";
-    case 4: return "envelope";
-    case 5: return "aborted";
-    default: return "";
-  }
-}
-
 // "key=value" lines (or ';'-separated) into settings: true/false, numbers, "a,b,c" arrays, text.
 std::vector<Setting> ParseSets(const std::string& text) {
   std::vector<Setting> out;
@@ -118,12 +107,12 @@ void Executive::DrainEvents() {
       case RtEvent::kReleaseBlock: e.instance->ReleaseParams(e.block); break;
       case RtEvent::kRolledBack:
         spdlog::warn("cycle {}: controller '{}' rolled back ({}); '{}' drives the rig again", e.cycle, e.instance->name(),
-                     ReasonText(static_cast<uint8_t>(e.reason)), active_controller());
+                     ReasonName(e.reason), active_controller());
         last_reason_.store(static_cast<uint8_t>(e.reason));
         last_event_cycle_.store(e.cycle);
         break;
       case RtEvent::kParamsRolledBack: {
-        spdlog::warn("cycle {}: new parameters of '{}' rolled back ({})", e.cycle, e.instance->name(), ReasonText(static_cast<uint8_t>(e.reason)));
+        spdlog::warn("cycle {}: new parameters of '{}' rolled back ({})", e.cycle, e.instance->name(), ReasonName(e.reason));
         auto& history = param_history_[e.instance->name()];
         if (history.size() > 1) history.pop_back();
         e.instance->set_params(history.back());
@@ -133,7 +122,8 @@ void Executive::DrainEvents() {
         break;
       }
       case RtEvent::kFault:
-        spdlog::error("cycle {}: controller fault ({}): safe output until `rotorlab reset`", e.cycle, ReasonText(static_cast<uint8_t>(e.reason)));
+        spdlog::error("cycle {}: controller fault ({}): safe output until `rotorlab reset`", e.cycle, ReasonName(e.reason));
+        last_reason_.store(static_cast<uint8_t>(e.reason));
         last_event_cycle_.store(e.cycle);
         break;
     }
@@ -238,7 +228,7 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
       out.text = w.str();
     }
     if (out.result != CommandResult::kOk) {
-      out.message = "candidate '" + req.target + "' refused during its shadow phase (" + ReasonText(static_cast<uint8_t>(reply.reason)) + "); '" +
+      out.message = "candidate '" + req.target + "' refused during its shadow phase (" + ReasonName(reply.reason) + "); '" +
                     active + "' keeps running";
       return out;
     }

@@ -73,6 +73,18 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
 
 Executive::~Executive() = default;
 
+const char* Executive::ReasonName(Reason reason) noexcept {
+  switch (reason) {
+    case Reason::kNone: return "";
+    case Reason::kNonFinite: return "non_finite_output";
+    case Reason::kError: return "controller_error";
+    case Reason::kBudget: return "time_budget";
+    case Reason::kEnvelope: return "envelope";
+    case Reason::kAborted: return "aborted";
+  }
+  return "";
+}
+
 uint32_t Executive::AssignSlot(const std::string& name) {
   const uint32_t slot = next_slot_++ % kSlots;
   auto& dst = names_[slot];
@@ -377,7 +389,6 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     // A controller fault outside any window: latched until `rotorlab reset` (issue 10 widens this).
     fault_latched_ = true;
     activated_ = false;
-    last_reason_.store(static_cast<uint8_t>(reason), std::memory_order_relaxed);
     PostEvent({RtEvent::kFault, cycle, reason, nullptr, nullptr});
     return false;
   }

@@ -37,8 +37,7 @@ void Executive::TelemetryThreadMain() {
     st.param_version = param_version_.load();
     st.swaps = stats_.swaps.load();
     st.rollbacks = stats_.rollbacks.load();
-    static constexpr const char* kReasons[] = {"", "non_finite_output", "controller_error", "time_budget", "envelope", "aborted"};
-    ipc::CopyString(st.fault, kReasons[std::min<size_t>(last_reason_.load(), 5)]);
+    ipc::CopyString(st.fault, ReasonName(static_cast<Reason>(last_reason_.load())));
     ipc::CopyString(st.safety, SafetyName(static_cast<Safety>(stats_.safety.load())));
     st.cycle = stats_.cycle.load();
     st.uptime_s = NsToSeconds(MonotonicNowNs() - start_ns_);

@@ -88,6 +88,8 @@ class Executive {
  private:
   /// Why the RT thread rolled a controller back or refused a candidate.
   enum class Reason : uint8_t { kNone, kNonFinite, kError, kBudget, kEnvelope, kAborted };
+  /// The name Status `fault`, replies and logs use ("" for kNone).
+  static const char* ReasonName(Reason reason) noexcept;
   struct RtRequestMessage {
     enum Kind : uint32_t { kTimingReset, kSwap, kShadow, kReference, kParams, kReset } kind;
     ControllerInstance* candidate;
