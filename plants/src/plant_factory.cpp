@@ -53,12 +53,7 @@ Built BuildCe150(const PlantSettings& s) {
   OptionReader options(s);
   ce150::Ce150Params p;
   p.reciprocal_inertia = options.String("inertia_mode", "literal", {"literal", "reciprocal"}) == "reciprocal";
-  p.gyro_sign = options.Number("gyro_sign", 1.0, -1.0, 1.0);
-  if (p.gyro_sign != 1.0 && p.gyro_sign != -1.0) {
-    for (const auto& o : s.options) {
-      if (o.key == "gyro_sign") throw SettingError(o.key, o.line, "expected +1 (eq. 2.1) or -1 (eq. 2.12b)");
-    }
-  }
+  p.gyro_sign = options.NumberIn("gyro_sign", 1.0, {1.0, -1.0}, "+1 (eq. 2.1) or -1 (eq. 2.12b)");
   p.full_azimuth_geometry = options.Bool("full_azimuth_geometry", false);
   p.input_limit_mu = options.Number("input_limit", 1.0, 0.01, 1.0);
   options.Finish();
@@ -74,11 +69,6 @@ Built BuildQuadrotor(const PlantSettings& s) {
   options.Finish();
   const auto refs = quadrotor::ParameterRefs(p);
   ApplyParameterSettings(s, refs);
-  if (p.motor_tau_s < 0.0) {
-    int line = 0;
-    for (const auto& n : s.nominal) line = n.key == "motor_tau" ? n.line : line;
-    throw SettingError("nominal.motor_tau", line, "expected a motor time constant >= 0 (0 = ideal motors)");
-  }
   return {std::make_unique<quadrotor::Quadrotor>(p), Values(refs)};
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace rotorlab::plants {
 namespace {
@@ -47,6 +48,14 @@ double OptionReader::Number(std::string_view key, double fallback, double min, d
   return v;
 }
 
+double OptionReader::NumberIn(std::string_view key, double fallback, std::initializer_list<double> allowed, const char* expected) {
+  const Setting* s = Find(key);
+  if (s == nullptr) return fallback;
+  const double v = NumberOf(*s, s->key);
+  if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) throw SettingError(s->key, s->line, std::string("expected ") + expected);
+  return v;
+}
+
 std::string OptionReader::String(std::string_view key, std::string fallback, std::initializer_list<std::string_view> choices) {
   const Setting* s = Find(key);
   if (s == nullptr) return fallback;
@@ -85,6 +94,23 @@ void ApplyParameterSettings(const PlantSettings& settings, std::span<const Numbe
     const double factor = NumberOf(s, key);
     if (factor <= 0.0) throw SettingError(key, s.line, "expected a scale factor > 0");
     *p.value *= factor;
+  }
+  // Bounds hold for the final value; the refusal names the setting that produced it.
+  for (const auto& p : parameters) {
+    if (*p.value >= p.min) continue;
+    // The scale was applied last, so it is the one to name if there is one.
+    std::string key = std::string(p.name);
+    int line = 0;
+    for (const auto* table : {&settings.nominal, &settings.scale}) {
+      for (const auto& s : *table) {
+        if (s.key != p.name) continue;
+        key = (table == &settings.nominal ? "nominal." : "scale.") + s.key;
+        line = s.line;
+      }
+    }
+    std::ostringstream msg;
+    msg << "expected a value >= " << p.min << (p.unit.empty() ? "" : " (") << p.unit << (p.unit.empty() ? "" : ")");
+    throw SettingError(key, line, msg.str());
   }
 }
 

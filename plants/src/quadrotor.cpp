@@ -19,7 +19,7 @@ std::vector<NumberRef> ParameterRefs(QuadParams& p) {
           {"Iz", "kg m^2", &p.iz_kgm2},
           {"g", "m/s^2", &p.gravity_mps2},
           {"max_speed", "rad/s", &p.max_speed_radps},
-          {"motor_tau", "s", &p.motor_tau_s},
+          {"motor_tau", "s", &p.motor_tau_s, 0.0},  // 0 = ideal motors
           {"ground_stiffness", "N/m", &p.ground_stiffness_npm},
           {"ground_damping", "N s/m", &p.ground_damping_nspm}};
 }

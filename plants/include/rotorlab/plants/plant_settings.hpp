@@ -4,6 +4,8 @@
 // values plus a per-parameter scale"). Not realtime-safe: configuration time only.
 // @throws SettingError naming the key ("nominal.k_v") and its line.
 
+#include <initializer_list>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,6 +20,7 @@ struct NumberRef {
   std::string_view name;
   std::string_view unit;
   double* value;
+  double min = -std::numeric_limits<double>::infinity();  ///< refused below this after nominal and scale
 };
 
 /// Typed access to the options of a plant table; Finish() refuses options nobody read.
@@ -26,6 +29,8 @@ class OptionReader {
   explicit OptionReader(const PlantSettings& settings) : settings_(settings) {}
   bool Bool(std::string_view key, bool fallback);
   double Number(std::string_view key, double fallback, double min, double max);
+  /// A number that must be one of `allowed`; `expected` says what they mean in the refusal.
+  double NumberIn(std::string_view key, double fallback, std::initializer_list<double> allowed, const char* expected);
   std::string String(std::string_view key, std::string fallback, std::initializer_list<std::string_view> choices);
   /// @throws SettingError for the first option that was not read, listing the known ones.
   void Finish() const;
