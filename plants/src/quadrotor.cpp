@@ -29,7 +29,7 @@ Wrench Mix(std::span<const double> w, const QuadParams& p) noexcept {
   return {p.thrust_coeff * (s1 + s2 + s3 + s4), p.thrust_coeff * (s2 - s4), p.thrust_coeff * (s3 - s1), p.drag_coeff * (s1 - s2 + s3 - s4)};
 }
 
-void InverseMix(const Wrench& wr, std::span<double> w, const QuadParams& p) noexcept {
+bool InverseMix(const Wrench& wr, std::span<double> w, const QuadParams& p) noexcept {
   const double b = p.thrust_coeff, d = p.drag_coeff;
   const double base = wr.thrust_n / (4.0 * b);
   const std::array<double, kNumRotors> squares{base - wr.pitch_n / (2.0 * b) + wr.yaw_nm / (4.0 * d),
@@ -37,7 +37,13 @@ void InverseMix(const Wrench& wr, std::span<double> w, const QuadParams& p) noex
                                                base + wr.pitch_n / (2.0 * b) + wr.yaw_nm / (4.0 * d),
                                                base - wr.roll_n / (2.0 * b) - wr.yaw_nm / (4.0 * d)};
   const double max_square = p.max_speed_radps * p.max_speed_radps;
-  for (size_t i = 0; i < kNumRotors; ++i) w[i] = std::sqrt(std::clamp(squares[i], 0.0, max_square));
+  bool clipped = false;
+  for (size_t i = 0; i < kNumRotors; ++i) {
+    const double sq = std::clamp(squares[i], 0.0, max_square);
+    clipped = clipped || sq != squares[i];
+    w[i] = std::sqrt(sq);
+  }
+  return clipped;
 }
 
 double HoverSpeed(const QuadParams& p) noexcept { return std::sqrt(p.mass_kg * p.gravity_mps2 / (4.0 * p.thrust_coeff)); }

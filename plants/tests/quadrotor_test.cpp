@@ -27,13 +27,13 @@ TEST(Quadrotor, InverseMixingInvertsMixing) {
   const Wrench w = Mix(speeds, p);
   EXPECT_NEAR(w.yaw_nm, p.drag_coeff * (480.0 * 480 - 510.0 * 510 + 495.0 * 495 - 470.0 * 470), 1e-12);  // D14: d, not b
   std::array<double, 4> back{};
-  InverseMix(w, back, p);
+  EXPECT_FALSE(InverseMix(w, back, p));
   for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(back[i], speeds[i], 1e-9);
   // Infeasible wrenches are clipped per rotor to [0, Ω_max].
-  InverseMix({0.0, 5.0, 0.0, 0.0}, back, p);
+  EXPECT_TRUE(InverseMix({0.0, 5.0, 0.0, 0.0}, back, p));
   EXPECT_EQ(back[3], 0.0);
   EXPECT_GT(back[1], 0.0);
-  InverseMix({1000.0, 0.0, 0.0, 0.0}, back, p);
+  EXPECT_TRUE(InverseMix({1000.0, 0.0, 0.0, 0.0}, back, p));
   for (double v : back) EXPECT_EQ(v, p.max_speed_radps);
 }
 

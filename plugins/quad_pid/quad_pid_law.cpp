@@ -43,12 +43,8 @@ QuadPidLaw::Speeds QuadPidLaw::Update(const Outputs& y, const Outputs& r, double
   const double tilt = std::max(std::cos(y[3]) * std::cos(y[4]), config_.min_tilt_factor);
   const quad::Wrench wrench{(v.mass_kg * v.gravity_mps2 + pid[kZ]) / tilt, pid[kRoll], pid[kPitch], pid[kYaw]};
   Speeds speeds{};
-  quad::InverseMix(wrench, speeds, v);
   // Saturated if some rotor was clipped: then no integration (conditional anti-windup).
-  const quad::Wrench achieved = quad::Mix(speeds, v);
-  const bool saturated = std::abs(achieved.thrust_n - wrench.thrust_n) > 1e-6 * std::max(1.0, std::abs(wrench.thrust_n)) ||
-                         std::abs(achieved.roll_n - wrench.roll_n) > 1e-9 || std::abs(achieved.pitch_n - wrench.pitch_n) > 1e-9 ||
-                         std::abs(achieved.yaw_nm - wrench.yaw_nm) > 1e-9;
+  const bool saturated = quad::InverseMix(wrench, speeds, v);
   for (size_t a = 0; a < 4; ++a) {
     if (!saturated && std::abs(e[a]) < config_.integrate_below[a]) integral_[a] += e[a] * dt_s;
   }

@@ -52,8 +52,9 @@ struct Wrench {
 };
 Wrench Mix(std::span<const double> rotor_speeds_radps, const QuadParams& p) noexcept;
 /// The inverse mixing of model-spec §3.3: rotor speeds for a wrench, each Ω² clipped to
-/// [0, Ω_max²] before the square root. Realtime-safe (used by the quad_pid controller).
-void InverseMix(const Wrench& wrench, std::span<double> rotor_speeds_radps, const QuadParams& p) noexcept;
+/// [0, Ω_max²] before the square root. Returns true if some rotor was clipped (the wrench is then
+/// not achieved: what a controller's anti-windup needs to know). Realtime-safe.
+bool InverseMix(const Wrench& wrench, std::span<double> rotor_speeds_radps, const QuadParams& p) noexcept;
 /// Ω_h = sqrt(m g / (4 b)): 491.4 rad/s with Table 6.1.
 double HoverSpeed(const QuadParams& p) noexcept;
 
