@@ -174,13 +174,11 @@ int main(int argc, char** argv) {
   try {
     const auto deployment = rotorlab::config::LoadDeployment(config_path);
     rotorlab::sim::Simulator sim(deployment, seed);
-    rotorlab::sim::SimLog log;
-    std::optional<rotorlab::sim::SimLog> file_log;
-    if (!log_path.empty()) file_log.emplace(log_path, sim.plant());
+    rotorlab::sim::SimLog log(log_path, sim.plant());  // an empty path: no log
     const std::string& rig = deployment.rig.name;
 
     rotorlab::ipc::InitIceoryxRuntime("rotorlab-sim", rig);
-    Driver driver(deployment, sim, file_log ? *file_log : log);
+    Driver driver(deployment, sim, log);
 
     // The simulator runs just below the daemon's RT priority, unpinned.
     rotorlab::rt::RtRequest request;

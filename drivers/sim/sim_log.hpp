@@ -16,9 +16,11 @@ namespace rotorlab::sim {
 
 class SimLog {
  public:
-  SimLog() = default;
-  /// @throws std::runtime_error if the file cannot be created.
-  SimLog(const std::string& path, const plants::Plant& plant) : file_(std::fopen(path.c_str(), "w")) {
+  /// An empty path disables the log (Row does nothing). @throws std::runtime_error if the file
+  /// cannot be created.
+  SimLog(const std::string& path, const plants::Plant& plant) {
+    if (path.empty()) return;
+    file_ = std::fopen(path.c_str(), "w");
     if (file_ == nullptr) throw std::runtime_error("cannot create the log file " + path);
     std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
     std::fputs("t_s,seq,lost", file_);
