@@ -25,7 +25,7 @@ function(rotorlab_integration_test name)
 endfunction()
 
 rotorlab_integration_test(integration_walking_skeleton SOURCES integration/walking_skeleton_test.cpp DEPS rotorlab::ipc rotorlab::config)
-rotorlab_integration_test(integration_lockstep SOURCES integration/lockstep_test.cpp)
+rotorlab_integration_test(integration_lockstep SOURCES integration/lockstep_test.cpp DEPS rotorlab::config)
 rotorlab_integration_test(integration_plant_cli NO_ROUDI SOURCES integration/plant_cli_test.cpp)
 
 # Proof of RT safety: the executive in-process under the malloc/mutex guard, once per timing mode

@@ -22,6 +22,7 @@
 
 #include "child_process.hpp"
 #include "malloc_guard.hpp"
+#include "sim_log_reader.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/daemon/executive.hpp"
 
@@ -99,15 +100,11 @@ struct Row {
   double y_az, y_el, u_main, u_tail, x_az, x_el;
 };
 std::vector<Row> ReadLog(const std::string& path) {
+  const auto log = rotorlab::testing::ReadSimLog(path);
   std::vector<Row> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // t_s,seq,lost,y_az,y_el,u_main,u_tail,d_az,d_el,x_az,x_el,...
-  while (std::getline(in, line)) {
-    std::vector<double> f;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) f.push_back(std::stod(c));
-    rows.push_back({static_cast<uint64_t>(f[1]), f[3], f[4], f[5], f[6], f[9], f[10]});
+  for (size_t k = 0; k < log.rows.size(); ++k) {
+    rows.push_back({static_cast<uint64_t>(log.At(k, "seq")), log.At(k, "y_az"), log.At(k, "y_el"), log.At(k, "u_main"), log.At(k, "u_tail"),
+                    log.At(k, "x_az"), log.At(k, "x_el")});
   }
   return rows;
 }

@@ -14,12 +14,15 @@
 #include <sstream>
 
 #include "child_process.hpp"
+#include "rotorlab/config/deployment.hpp"
+#include "sim_log_reader.hpp"
 
 using rotorlab::testing::ChildProcess;
 
 namespace {
 constexpr int kDomain = 42;
 constexpr double kDurationS = 60.0;
+constexpr double kRateHz = 1000.0;  // config/trms-lockstep.toml's sim.rate_hz
 const std::string kBin = ROTORLAB_BIN_DIR;
 
 struct LockstepRun {
@@ -47,20 +50,6 @@ LockstepRun RunOnce(const std::string& dir, const std::string& config, const std
   return {text.str(), sim.Stdout(), wall_s};
 }
 
-std::vector<std::vector<double>> Rows(const std::string& csv) {
-  std::vector<std::vector<double>> rows;
-  std::stringstream lines(csv);
-  std::string line;
-  std::getline(lines, line);  // header
-  while (std::getline(lines, line)) {
-    std::vector<double> fields;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) fields.push_back(cell == "nan" || cell == "-nan" ? NAN : std::stod(cell));
-    rows.push_back(std::move(fields));
-  }
-  return rows;
-}
-
 }  // namespace
 
 TEST(Lockstep, SameSeedGivesIdenticalLogsAndAnotherSeedDoesNot) {
@@ -73,22 +62,19 @@ TEST(Lockstep, SameSeedGivesIdenticalLogsAndAnotherSeedDoesNot) {
   const LockstepRun second = RunOnce(dir, config, "second", "11");
   const LockstepRun other = RunOnce(dir, config, "other", "12");
 
-  // Every period was answered: 60 000 commands, 60 001 samples, one CSV row each plus the header.
+  // Every period was answered: one command per period, one sample more, one CSV row each.
+  const auto periods = static_cast<size_t>(kDurationS * kRateHz);
   EXPECT_NE(first.summary.find("\"mode\":\"lockstep\""), std::string::npos) << first.summary;
-  EXPECT_NE(first.summary.find("\"commands\":60000"), std::string::npos) << first.summary;
-  EXPECT_EQ(std::count(first.log.begin(), first.log.end(), '\n'), 60002);
+  EXPECT_NE(first.summary.find("\"commands\":" + std::to_string(periods)), std::string::npos) << first.summary;
+  const auto table = rotorlab::testing::ParseSimLog(first.log);
+  EXPECT_EQ(table.rows.size(), periods + 1);
   EXPECT_TRUE(first.log == second.log) << "two lockstep runs with seed 11 differ (" << dir << "/first.csv, second.csv)";
   EXPECT_FALSE(first.log == other.log) << "seeds 11 and 12 gave the same run: the noise is not seeded";
 
-  // The rig did its job: the last row's elevation state is at the configured setpoint.
-  const std::string last = first.log.substr(first.log.rfind('\n', first.log.size() - 2) + 1);
-  std::vector<double> fields;
-  std::stringstream row(last);
-  for (std::string cell; std::getline(row, cell, ',');) fields.push_back(std::stod(cell));
-  // t, seq, lost, y_az, y_el, u_main, u_tail, d_az, d_el, x_az, x_el, ...
-  ASSERT_GE(fields.size(), 11u);
-  EXPECT_NEAR(fields[9], 0.2, 0.01);
-  EXPECT_NEAR(fields[10], 0.3, 0.01);
+  // The rig did its job: the last row's state is at the configured setpoint.
+  const auto reference = rotorlab::config::LoadDeployment(config).rig.reference;
+  EXPECT_NEAR(table.At(table.rows.size() - 1, "x_az"), reference.at(0), 0.01);
+  EXPECT_NEAR(table.At(table.rows.size() - 1, "x_el"), reference.at(1), 0.01);
 
   std::printf("lockstep: %.0f s of TRMS time at 1 kHz in %.2f / %.2f / %.2f s wall = %.1fx real time (mean)\n", kDurationS, first.wall_s,
               second.wall_s, other.wall_s, 3 * kDurationS / (first.wall_s + second.wall_s + other.wall_s));
@@ -104,29 +90,34 @@ TEST(Lockstep, SensorFaultsReachTheDaemon) {
   const std::string config = rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-lockstep.toml", dir + "/rig.toml",
                                                              {{"name = \"trms-lockstep\"", "name = \"" + rig + "\""},
                                                               {"domain = 0", "domain = " + std::to_string(kDomain + 1)}});
+  constexpr double kNanAt = 5.0, kNanFor = 0.5, kLossAt = 8.0, kLossFor = 1.0, kLossP = 0.3, kRunS = 12.0;
   // [[sim.faults]] headers name their full path, so they may follow the controller tables.
-  std::ofstream(config, std::ios::app) << "\n[[sim.faults]]\nkind = \"nan\"\nchannel = \"el\"\nstart_s = 5.0\nduration_s = 0.5\n"
-                                          "\n[[sim.faults]]\nkind = \"intermittent\"\nstart_s = 8.0\nduration_s = 1.0\nprobability = 0.3\n";
-  const LockstepRun run = RunOnce(dir, config, "fault", "3", 12.0);
-  const auto rows = Rows(run.log);
-  ASSERT_EQ(rows.size(), 12001u) << run.summary;
-  // Columns: t, seq, lost, y_az, y_el, u_main, u_tail, ...
+  std::ofstream(config, std::ios::app) << "\n[[sim.faults]]\nkind = \"nan\"\nchannel = \"el\"\nstart_s = " << kNanAt << "\nduration_s = " << kNanFor
+                                       << "\n\n[[sim.faults]]\nkind = \"intermittent\"\nstart_s = " << kLossAt << "\nduration_s = " << kLossFor
+                                       << "\nprobability = " << kLossP << "\n";
+  const LockstepRun run = RunOnce(dir, config, "fault", "3", kRunS);
+  const auto log = rotorlab::testing::ParseSimLog(run.log);
+  const auto& rows = log.rows;
+  ASSERT_EQ(rows.size(), static_cast<size_t>(kRunS * kRateHz) + 1) << run.summary;
+  const size_t lost_col = log.Column("lost"), el = log.Column("y_el"), main = log.Column("u_main"), tail = log.Column("u_tail");
   int first_nan = -1, first_safe = -1, resumed = -1, lost = 0;
   for (size_t k = 0; k < rows.size(); ++k) {
     const auto& r = rows[k];
-    if (first_nan < 0 && std::isnan(r[4])) first_nan = static_cast<int>(k);
-    if (first_nan >= 0 && first_safe < 0 && r[5] == 0.0 && r[6] == 0.0) first_safe = static_cast<int>(k);
-    if (first_safe >= 0 && resumed < 0 && !std::isnan(r[4]) && r[5] != 0.0) resumed = static_cast<int>(k);
-    lost += r[2] != 0.0;
+    if (first_nan < 0 && std::isnan(r[el])) first_nan = static_cast<int>(k);
+    if (first_nan >= 0 && first_safe < 0 && r[main] == 0.0 && r[tail] == 0.0) first_safe = static_cast<int>(k);
+    if (first_safe >= 0 && resumed < 0 && !std::isnan(r[el]) && r[main] != 0.0) resumed = static_cast<int>(k);
+    lost += r[lost_col] != 0.0;
   }
+  const auto nan_from = static_cast<int>(kNanAt * kRateHz), nan_to = static_cast<int>((kNanAt + kNanFor) * kRateHz);
   ASSERT_GE(first_nan, 0);
-  EXPECT_EQ(first_nan, 5000);
+  EXPECT_EQ(first_nan, nan_from);
   EXPECT_EQ(first_safe, first_nan + 1) << "the safe output must be applied in the period after the bad sample";
-  for (int k = first_safe; k < 5500; ++k) EXPECT_EQ(rows[k][5], 0.0) << "period " << k;  // safe for the whole fault
-  EXPECT_GE(resumed, 5500);
-  EXPECT_LE(resumed, 5502);
-  EXPECT_GT(lost, 150);  // ≈ 300 of 1000 samples lost while intermittent
-  EXPECT_LT(lost, 450);
+  for (int k = first_safe; k < nan_to; ++k) EXPECT_EQ(rows[static_cast<size_t>(k)][main], 0.0) << "period " << k;  // safe for the whole fault
+  EXPECT_GE(resumed, nan_to);
+  EXPECT_LE(resumed, nan_to + 2);
+  const double expected_lost = kLossP * kLossFor * kRateHz;  // ≈ 300, binomial σ ≈ 15
+  EXPECT_GT(lost, 0.5 * expected_lost);
+  EXPECT_LT(lost, 1.5 * expected_lost);
   EXPECT_NE(run.summary.find("\"lost_samples\":" + std::to_string(lost)), std::string::npos) << run.summary;
   std::printf("NaN at period %d -> safe output applied at %d, controller back at %d; %d samples lost\n", first_nan, first_safe, resumed, lost);
 }

@@ -5,10 +5,10 @@
 #include <unistd.h>
 
 #include <csignal>
-#include <fstream>
-#include <sstream>
+#include <cmath>
 
 #include "child_process.hpp"
+#include "sim_log_reader.hpp"
 
 using rotorlab::testing::ChildProcess;
 
@@ -49,24 +49,17 @@ TEST(LqgStack, TracksTheThesisStepInLockstep) {
   ASSERT_EQ(sim.WaitFor(120.0), 0) << sim.Stderr() << daemon.Stderr();
   daemon.Signal(SIGTERM);
   EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
-  std::ifstream in(dir + "/sim.csv");
-  std::string line, last;
+  const auto log = rotorlab::testing::ReadSimLog(dir + "/sim.csv");
+  ASSERT_FALSE(log.rows.empty());
   double settle_az = 0, settle_el = 0;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> f;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) f.push_back(std::stod(c));
-    if (std::abs(f[3] - 0.5) > 0.025) settle_az = f[0];
-    if (std::abs(f[4] - 0.5) > 0.025) settle_el = f[0];
-    last = line;
+  for (size_t k = 0; k < log.rows.size(); ++k) {
+    if (std::abs(log.At(k, "y_az") - 0.5) > 0.025) settle_az = log.At(k, "t_s");
+    if (std::abs(log.At(k, "y_el") - 0.5) > 0.025) settle_el = log.At(k, "t_s");
   }
-  std::vector<double> f;
-  std::stringstream s(last);
-  for (std::string c; std::getline(s, c, ',');) f.push_back(std::stod(c));
+  const size_t last = log.rows.size() - 1;
   std::printf("LQG on the stack to (0.5, 0.5) from rest: az within 0.025 rad after %.1f s, el after %.1f s; final u (%.3f, %.3f)\n", settle_az,
-              settle_el, f[5], f[6]);
-  EXPECT_NEAR(f[3], 0.5, 0.01);  // y_az
-  EXPECT_NEAR(f[4], 0.5, 0.01);  // y_el
+              settle_el, log.At(last, "u_main"), log.At(last, "u_tail"));
+  EXPECT_NEAR(log.At(last, "y_az"), 0.5, 0.01);
+  EXPECT_NEAR(log.At(last, "y_el"), 0.5, 0.01);
   EXPECT_LT(settle_el, 50.0);
 }

@@ -4,10 +4,11 @@
 #include <unistd.h>
 
 #include <csignal>
-#include <fstream>
-#include <sstream>
+#include <algorithm>
+#include <cmath>
 
 #include "child_process.hpp"
+#include "sim_log_reader.hpp"
 
 using rotorlab::testing::ChildProcess;
 
@@ -24,22 +25,21 @@ TEST(QuadStack, ClimbsToTheReferenceAltitudeInLockstep) {
   ASSERT_EQ(sim.WaitFor(120.0), 0) << sim.Stderr() << daemon.Stderr();
   daemon.Signal(SIGTERM);
   EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
-  std::ifstream in(dir + "/sim.csv");
-  std::string line;
-  std::getline(in, line);  // t_s,seq,lost,y_x,y_y,y_z,y_roll,y_pitch,y_yaw,u_w1..u_w4,d_*(3),x_x,x_y,x_z,...
-  double peak = -1, settle = 0, z = 0, roll = 0;
+  const auto log = rotorlab::testing::ReadSimLog(dir + "/sim.csv");
+  ASSERT_FALSE(log.rows.empty());
+  double peak = -1, settle = 0, last_sonar = -1e9;
   size_t distinct_sonar = 0;
-  double last_sonar = -1e9;
-  while (std::getline(in, line)) {
-    std::vector<double> f;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) f.push_back(std::stod(c));
-    z = f[18];  // true altitude x_z
-    roll = f[6];
+  for (size_t k = 0; k < log.rows.size(); ++k) {
+    const double z = log.At(k, "x_z");  // the true altitude
     peak = std::max(peak, z);
-    if (std::abs(z - 0.4) > 0.008) settle = f[0];
-    if (f[5] != last_sonar) ++distinct_sonar, last_sonar = f[5];
+    if (std::abs(z - 0.4) > 0.008) settle = log.At(k, "t_s");
+    if (log.At(k, "y_z") != last_sonar) {
+      ++distinct_sonar;
+      last_sonar = log.At(k, "y_z");
+    }
   }
+  const size_t last = log.rows.size() - 1;
+  const double z = log.At(last, "x_z"), roll = log.At(last, "y_roll");
   std::printf("quadrotor on the stack: peak %.3f m, within 2 %% of 0.4 m after %.1f s, final %.4f m; %zu distinct sonar readings in 40 s\n", peak,
               settle, z, distinct_sonar);
   EXPECT_NEAR(z, 0.4, 0.01);
