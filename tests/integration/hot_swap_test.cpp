@@ -324,9 +324,7 @@ TEST(HotSwap, StormOf1000SwapsAt1kHz) {
   EXPECT_EQ(commands, cycles);
   EXPECT_EQ(stale, 0u);
   EXPECT_EQ(e.stats().safety.load(), static_cast<uint8_t>(rotorlab::daemon::Safety::kOk));
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.mallocs : 0u, 0u);
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.frees : 0u, 0u);
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.mutex_locks : 0u, 0u);
+  rotorlab::testing::ExpectNoAllocationsOrLocks(counts, "the RT thread");
   std::sort(latency.begin(), latency.end());
   ASSERT_FALSE(latency.empty());
   std::printf("%d swaps in %llu cycles (%.1f s): request-to-commit latency [cycles] min %llu, median %llu, p99 %llu, max %llu; "

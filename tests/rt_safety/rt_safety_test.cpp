@@ -62,12 +62,12 @@ void RunGuarded(const std::string& base_config, const std::string& tag, int doma
 
   EXPECT_GE(measured, kMeasured);
   EXPECT_GE(controlled, measured * 9 / 10) << "the plugin must be active, on fresh samples, most of the time";
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.mallocs : 0u, 0u) << "heap allocations on the RT thread";
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.frees : 0u, 0u) << "frees on the RT thread";
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.mutex_locks : 0u, 0u) << "mutex locks on the RT thread outside iceoryx";
   // iceoryx 2.0.3 locks its port mutex inside publish and take (design.md §5 permits those calls):
   // one publish and two takes per cycle. Bounded, so that nothing creeps in behind it.
-  EXPECT_LE(rotorlab::testing::MallocGuardActive() ? counts.iceoryx_mutex_locks : 0u, 3 * measured + 3);
+  rotorlab::testing::ExpectNoAllocationsOrLocks(counts, "the RT thread");
+  if (rotorlab::testing::MallocGuardActive()) {
+    EXPECT_LE(counts.iceoryx_mutex_locks, 3 * measured + 3);
+  }
   std::printf("%s: %llu cycles guarded (%llu with fresh samples, %llu stale): %llu mallocs, %llu frees, %llu mutex locks; "
               "%llu inside iceoryx publish/take (%.2f per cycle)\n",
               tag.c_str(), static_cast<unsigned long long>(measured), static_cast<unsigned long long>(controlled),

@@ -8,7 +8,10 @@
 // permits (the iceoryx take/publish); those are counted apart from every other lock. Never linked
 // into rotorlab itself.
 
+#include <gtest/gtest.h>
+
 #include <atomic>
+#include <cstdio>
 #include <cstdint>
 
 namespace rotorlab::testing {
@@ -28,5 +31,18 @@ bool MallocGuardActive() noexcept;
 void ArmMallocGuard(const char* thread_name) noexcept;
 /// Stop counting and return what was counted since ArmMallocGuard.
 GuardCounts DisarmMallocGuard() noexcept;
+
+/// The assertion every guarded test makes: no allocation, no free, no lock outside iceoryx. In an
+/// AddressSanitizer build (guard inactive) it says that it checked nothing instead of passing
+/// silently.
+inline void ExpectNoAllocationsOrLocks(const GuardCounts& counts, const char* where) {
+  if (!MallocGuardActive()) {
+    std::printf("%s: allocation checks not made (AddressSanitizer build)\n", where);
+    return;
+  }
+  EXPECT_EQ(counts.mallocs, 0u) << "heap allocations on " << where;
+  EXPECT_EQ(counts.frees, 0u) << "frees on " << where;
+  EXPECT_EQ(counts.mutex_locks, 0u) << "mutex locks outside iceoryx on " << where;
+}
 
 }  // namespace rotorlab::testing

@@ -161,8 +161,7 @@ TEST(Lqg, BumplessActivationAndNoAllocation) {
   const auto counts = rotorlab::testing::DisarmMallocGuard();
   EXPECT_NEAR(u[0], 0.62, 1e-3);
   EXPECT_NEAR(u[1], 0.05, 1e-3);
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.mallocs : 0u, 0u);
-  EXPECT_EQ(rotorlab::testing::MallocGuardActive() ? counts.frees : 0u, 0u);
+  rotorlab::testing::ExpectNoAllocationsOrLocks(counts, "LqgLaw::Update");
 }
 
 TEST(Lqg, BadWeightsAreRefused) {
