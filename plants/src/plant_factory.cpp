@@ -14,18 +14,13 @@ namespace {
 
 // Each builder reads its options, applies nominal values and scales, and hands back the plant and
 // its final parameter list.
-struct Built {
-  std::unique_ptr<Plant> plant;
-  std::vector<ParameterValue> parameters;
-};
-
 std::vector<ParameterValue> Values(const std::vector<NumberRef>& refs) {
   std::vector<ParameterValue> out;
   for (const auto& r : refs) out.push_back({std::string(r.name), std::string(r.unit), *r.value});
   return out;
 }
 
-Built BuildTrms(const PlantSettings& s) {
+BuiltPlant BuildTrms(const PlantSettings& s) {
   OptionReader options(s);
   const std::string model = options.String("model", "TB", {"TB", "TA"});
   if (model == "TA") {
@@ -49,7 +44,7 @@ Built BuildTrms(const PlantSettings& s) {
   return {std::make_unique<trms::TrmsTB>(p), Values(refs)};
 }
 
-Built BuildCe150(const PlantSettings& s) {
+BuiltPlant BuildCe150(const PlantSettings& s) {
   OptionReader options(s);
   ce150::Ce150Params p;
   p.reciprocal_inertia = options.String("inertia_mode", "literal", {"literal", "reciprocal"}) == "reciprocal";
@@ -62,7 +57,7 @@ Built BuildCe150(const PlantSettings& s) {
   return {std::make_unique<ce150::Ce150>(p), Values(refs)};
 }
 
-Built BuildQuadrotor(const PlantSettings& s) {
+BuiltPlant BuildQuadrotor(const PlantSettings& s) {
   OptionReader options(s);
   quadrotor::QuadParams p;
   p.ground = options.Bool("ground", true);
@@ -72,7 +67,7 @@ Built BuildQuadrotor(const PlantSettings& s) {
   return {std::make_unique<quadrotor::Quadrotor>(p), Values(refs)};
 }
 
-Built Build(std::string_view name, const PlantSettings& settings) {
+BuiltPlant Build(std::string_view name, const PlantSettings& settings) {
   if (name == "trms") return BuildTrms(settings);
   if (name == "ce150") return BuildCe150(settings);
   if (name == "quadrotor") return BuildQuadrotor(settings);
@@ -85,8 +80,6 @@ std::vector<std::string_view> KnownPlants() { return {"trms", "ce150", "quadroto
 
 std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantSettings& settings) { return Build(name, settings).plant; }
 
-std::vector<ParameterValue> PlantParameters(std::string_view name, const PlantSettings& settings) {
-  return Build(name, settings).parameters;
-}
+BuiltPlant BuildPlant(std::string_view name, const PlantSettings& settings) { return Build(name, settings); }
 
 }  // namespace rotorlab::plants

@@ -17,7 +17,7 @@ using rotorlab::plants::MakePlant;
 
 namespace {
 double ParameterValue(const std::string& plant, const PlantSettings& s, const std::string& name) {
-  for (const auto& p : rotorlab::plants::PlantParameters(plant, s)) {
+  for (const auto& p : rotorlab::plants::BuildPlant(plant, s).parameters) {
     if (p.name == name) return p.value;
   }
   return NAN;

@@ -59,9 +59,10 @@ PlantSettings Settings(const PlantOptions& o) {
   return settings;
 }
 
-std::unique_ptr<plants::Plant> Build(const PlantOptions& o) {
+// The plant and its parameter values, from the settings read once.
+plants::BuiltPlant Build(const PlantOptions& o) {
   try {
-    return plants::MakePlant(o.plant, Settings(o));
+    return plants::BuildPlant(o.plant, Settings(o));
   } catch (const SettingError& e) {
     throw std::invalid_argument("plant setting '" + e.key() + "': " + e.what());
   }
@@ -107,8 +108,7 @@ const char* TrimErrorText(plants::TrimError e) {
 }  // namespace
 
 int RunPlantInfo(const PlantOptions& o) {
-  const auto plant = Build(o);
-  const auto parameters = plants::PlantParameters(o.plant, Settings(o));
+  const auto [plant, parameters] = Build(o);
   if (o.json) {
     json::Writer w;
     w.BeginObject().Key("plant").String(plant->name()).Key("description").String(plant->description());
@@ -141,7 +141,7 @@ int RunPlantInfo(const PlantOptions& o) {
 }
 
 int RunPlantLinearize(const PlantOptions& o, const std::vector<double>& x_values, const std::vector<double>& u_values) {
-  const auto plant = Build(o);
+  const auto plant = Build(o).plant;
   const Eigen::VectorXd x = Vector(x_values, plant->num_states(), "--x", plant->state_names());
   const Eigen::VectorXd u = Vector(u_values, plant->num_inputs(), "--u", plant->input_names());
   const plants::StateSpace ss = plants::Linearize(*plant, x, u);
@@ -170,7 +170,7 @@ int RunPlantLinearize(const PlantOptions& o, const std::vector<double>& x_values
 }
 
 int RunPlantTrim(const PlantOptions& o, std::optional<double> elevation_rad, std::optional<double> altitude_m) {
-  const auto plant = Build(o);
+  const auto plant = Build(o).plant;
   const bool wants_elevation = plant->trim_coordinate() == "elevation";
   const std::optional<double> coordinate = wants_elevation ? elevation_rad : altitude_m;
   if (!coordinate || (wants_elevation ? altitude_m.has_value() : elevation_rad.has_value())) {

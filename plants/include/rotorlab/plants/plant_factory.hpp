@@ -17,13 +17,17 @@ std::vector<std::string_view> KnownPlants();
 /// @throws std::invalid_argument for an unknown plant name, SettingError for a bad setting.
 std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantSettings& settings = {});
 
-/// The numeric parameters of the plant `name` would be built with, after its settings, as
-/// (name, unit, value): for `rotorlab plant params` and the docs. @throws as MakePlant.
+/// A plant and the numeric parameters it was built with, after its settings, as (name, unit,
+/// value): for `rotorlab plant info` and the docs. @throws as MakePlant.
 struct ParameterValue {
   std::string name;
   std::string unit;
   double value;
 };
-std::vector<ParameterValue> PlantParameters(std::string_view name, const PlantSettings& settings = {});
+struct BuiltPlant {
+  std::unique_ptr<Plant> plant;
+  std::vector<ParameterValue> parameters;
+};
+BuiltPlant BuildPlant(std::string_view name, const PlantSettings& settings = {});
 
 }  // namespace rotorlab::plants
