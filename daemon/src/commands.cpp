@@ -246,9 +246,12 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     if (cfg == nullptr) return refused(CommandResult::kInvalid, "no controller '" + name + "' in the deployment");
     auto& history = param_history_[name];
     const bool is_active = name == active;
+    // The active controller's live instance (retired ones were drained above, so it is the only
+    // instance of that name).
     ControllerInstance* instance = nullptr;
-    for (const auto& p : instances_) {
-      if (p->name() == name && is_active && p.get() != nullptr) instance = p.get();
+    if (is_active) {
+      const auto it = std::find_if(instances_.begin(), instances_.end(), [&](const auto& p) { return p->name() == name; });
+      if (it != instances_.end()) instance = it->get();
     }
     std::vector<Setting> next;
     if (req.verb == "params_rollback") {
