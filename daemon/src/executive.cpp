@@ -296,12 +296,16 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   }
 
   rl_update_out out{u};
-  int64_t t0 = MonotonicNowNs();
-  rl_status st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
-  int64_t took = MonotonicNowNs() - t0;
-  timing_.controller_time.Record(took);
   Reason reason = Reason::kNone;
-  bool healthy = OutputHealthy(st, u, took, in.y, &reason);
+  // The active controller's step, timed and judged (run again after a rollback).
+  auto step = [&]() noexcept {
+    const int64_t t0 = MonotonicNowNs();
+    const rl_status st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
+    const int64_t took = MonotonicNowNs() - t0;
+    timing_.controller_time.Record(took);
+    return OutputHealthy(st, u, took, in.y, &reason);
+  };
+  bool healthy = step();
 
   // Automatic rollback inside the window: the previous controller (or parameters) takes the rig
   // back in the same cycle, so no cycle goes without a controller.
@@ -316,20 +320,14 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     PostEvent({RtEvent::kRetire, cycle, reason, failed, nullptr});
     stats_.rollbacks.store(stats_.rollbacks.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     activated_ = active_->Activate(seed) == RL_OK;
-    t0 = MonotonicNowNs();
-    st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
-    took = MonotonicNowNs() - t0;
-    healthy = OutputHealthy(st, u, took, in.y, &reason);
+    healthy = step();
   } else if (!healthy && rollback_block_ != nullptr) {
     active_->ApplyParams(rollback_block_, seed);  // the old parameters back
     PostEvent({RtEvent::kParamsRolledBack, cycle, reason, active_, nullptr});
     PostEvent({RtEvent::kReleaseBlock, cycle, reason, active_, rollback_block_});
     rollback_block_ = nullptr;
     stats_.rollbacks.store(stats_.rollbacks.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    t0 = MonotonicNowNs();
-    st = active_->Update(in, out);
-    took = MonotonicNowNs() - t0;
-    healthy = OutputHealthy(st, u, took, in.y, &reason);
+    healthy = step();
   }
   // Windows closing: the previous controller and parameters are retired off the RT thread.
   if ((previous_ != nullptr && cycle >= rollback_until_cycle_) || (rollback_block_ != nullptr && cycle >= params_rollback_until_cycle_)) {
