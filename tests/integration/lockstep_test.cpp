@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "child_process.hpp"
+#include "lockstep_stack.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "sim_log_reader.hpp"
 
@@ -33,21 +34,8 @@ struct LockstepRun {
 
 LockstepRun RunOnce(const std::string& dir, const std::string& config, const std::string& tag, const std::string& seed,
                     double duration_s = kDurationS) {
-  const std::string log = dir + "/" + tag + ".csv";
-  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/" + tag + "-daemon.out", dir + "/" + tag + "-daemon.err");
-  const auto t0 = std::chrono::steady_clock::now();
-  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config, "--duration", std::to_string(duration_s), "--seed", seed, "--log", log},
-                   dir + "/" + tag + "-sim.out", dir + "/" + tag + "-sim.err");
-  const auto sim_rc = sim.WaitFor(180.0);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(sim_rc, 0) << sim.Stderr();
-  EXPECT_TRUE(daemon.running()) << daemon.Stderr();
-  daemon.Signal(SIGTERM);
-  EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
-  std::ifstream in(log, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return {text.str(), sim.Stdout(), wall_s};
+  const auto run = rotorlab::testing::RunLockstep(config, dir, tag, duration_s, {"--seed", seed});
+  return {ChildProcess::ReadFile(run.log_path), run.summary, run.wall_s};
 }
 
 }  // namespace

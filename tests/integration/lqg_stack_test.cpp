@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "child_process.hpp"
+#include "lockstep_stack.hpp"
 #include "sim_log_reader.hpp"
 
 using rotorlab::testing::ChildProcess;
@@ -44,12 +45,7 @@ TEST(LqgStack, TracksTheThesisStepInLockstep) {
                                                               {"domain = 0", "domain = " + std::to_string(kDomain)},
                                                               {"timing = \"timer\"", "timing = \"lockstep\""},
                                                               {"[sim]\n", "[sim]\nmode = \"lockstep\"\n"}});
-  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/daemon.out", dir + "/daemon.err");
-  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config, "--duration", "60", "--log", dir + "/sim.csv"}, dir + "/sim.out", dir + "/sim.err");
-  ASSERT_EQ(sim.WaitFor(120.0), 0) << sim.Stderr() << daemon.Stderr();
-  daemon.Signal(SIGTERM);
-  EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
-  const auto log = rotorlab::testing::ReadSimLog(dir + "/sim.csv");
+  const auto log = rotorlab::testing::ReadSimLog(rotorlab::testing::RunLockstep(config, dir, "lqg", 60.0).log_path);
   ASSERT_FALSE(log.rows.empty());
   double settle_az = 0, settle_el = 0;
   for (size_t k = 0; k < log.rows.size(); ++k) {

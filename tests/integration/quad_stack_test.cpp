@@ -8,24 +8,19 @@
 #include <cmath>
 
 #include "child_process.hpp"
+#include "lockstep_stack.hpp"
 #include "sim_log_reader.hpp"
 
 using rotorlab::testing::ChildProcess;
 
 TEST(QuadStack, ClimbsToTheReferenceAltitudeInLockstep) {
-  const std::string bin = ROTORLAB_BIN_DIR;
   const std::string dir = rotorlab::testing::MakeScratchDir("quad-stack");
   const std::string config = rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/quad-pid.toml", dir + "/rig.toml",
                                                              {{"name = \"quad\"", "name = \"it-quad-" + std::to_string(getpid()) + "\""},
                                                               {"domain = 0", "domain = 53"},
                                                               {"timing = \"timer\"", "timing = \"lockstep\""},
                                                               {"[sim]\nrate_hz = 1000.0", "[sim]\nmode = \"lockstep\"\nrate_hz = 200.0"}});
-  ChildProcess daemon({bin + "/rotorlabd", "--config", config}, dir + "/daemon.out", dir + "/daemon.err");
-  ChildProcess sim({bin + "/rotorlab-sim", "--config", config, "--duration", "40", "--log", dir + "/sim.csv"}, dir + "/sim.out", dir + "/sim.err");
-  ASSERT_EQ(sim.WaitFor(120.0), 0) << sim.Stderr() << daemon.Stderr();
-  daemon.Signal(SIGTERM);
-  EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
-  const auto log = rotorlab::testing::ReadSimLog(dir + "/sim.csv");
+  const auto log = rotorlab::testing::ReadSimLog(rotorlab::testing::RunLockstep(config, dir, "quad", 40.0).log_path);
   ASSERT_FALSE(log.rows.empty());
   double peak = -1, settle = 0, last_sonar = -1e9;
   size_t distinct_sonar = 0;
