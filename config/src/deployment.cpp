@@ -110,6 +110,37 @@ ControllerConfig ReadController(Section& controllers, const std::string& name) {
   return c;
 }
 
+void ReadSchedule(Section& top, Deployment& d) {
+  for (Section& t : top.TableArray("schedule")) {
+    ScheduledAction a;
+    a.line = t.line();
+    a.t_s = t.Number("t_s", std::nullopt, 0.0, 1e9, "s");
+    const bool reference = t.has("reference"), swap = t.has("swap");
+    if (reference == swap) t.Fail(reference ? "swap" : "reference", "expected exactly one of reference = [...] or swap = \"NAME\" per [[schedule]] entry");
+    if (reference) {
+      a.kind = ScheduledAction::Kind::kReference;
+      a.reference = t.Numbers("reference", std::nullopt, 1, 16);
+      a.ramp_s = t.Number("ramp_s", 0.0, 0.0, 1e6, "s");
+    } else {
+      a.kind = ScheduledAction::Kind::kSwap;
+      a.controller = t.Identifier("swap", std::nullopt);
+      if (d.FindController(a.controller) == nullptr) t.Fail("swap", "expected the name of a [controllers.NAME] table, got \"" + a.controller + "\"");
+    }
+    t.Finish();
+    d.schedule.push_back(a);
+  }
+  std::stable_sort(d.schedule.begin(), d.schedule.end(), [](const ScheduledAction& a, const ScheduledAction& b) { return a.t_s < b.t_s; });
+  // Each swap must change the controller: follow the active one through the schedule.
+  std::string active = d.rig.controller;
+  for (const auto& a : d.schedule) {
+    if (a.kind != ScheduledAction::Kind::kSwap) continue;
+    if (a.controller == active) {
+      throw ConfigError(d.path, a.line, "schedule.swap", "'" + a.controller + "' is already active at t_s = " + std::to_string(a.t_s) + " s");
+    }
+    active = a.controller;
+  }
+}
+
 }  // namespace
 
 const ControllerConfig* Deployment::FindController(const std::string& name) const noexcept {
@@ -175,6 +206,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.telemetry.publish_state = tel.Bool("publish_state", true);
   d.telemetry.state_decimation = tel.Integer("state_decimation", 10, 1, 100000);
   d.telemetry.status_period_ms = tel.Number("status_period_ms", 500.0, 10.0, 60000.0, "ms");
+  d.telemetry.lossless = tel.Bool("lossless", false);
   tel.Finish();
 
   Section dds = top.Table("dds");
@@ -193,6 +225,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
     throw ConfigError(d.path, node != nullptr ? static_cast<int>(node->source().begin.line) : 1, "rig.controller",
                       "expected the name of a [controllers.NAME] table (" + known + "), got \"" + d.rig.controller + "\"");
   }
+  ReadSchedule(top, d);
   top.Finish();
   return d;
 }
@@ -233,6 +266,13 @@ void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const s
     if (!known(disturbances, dist.input)) {
       throw ConfigError(d.path, dist.line, "sim.disturbances.input",
                         "expected a disturbance input of " + plant + " (" + names(disturbances) + "), got \"" + dist.input + "\"");
+    }
+  }
+  for (const auto& a : d.schedule) {
+    if (a.kind == ScheduledAction::Kind::kReference && a.reference.size() != outputs.size()) {
+      throw ConfigError(d.path, a.line, "schedule.reference",
+                        "expected " + std::to_string(outputs.size()) + " values, one per output of " + plant + " (" + names(outputs) + "), got " +
+                            std::to_string(a.reference.size()));
     }
   }
   for (const auto& f : d.sim.faults) {

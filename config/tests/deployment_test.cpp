@@ -257,3 +257,42 @@ TEST(Deployment, UnreadableFileIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
 }
+
+TEST(Deployment, ScheduleIsSortedAndChecked) {
+  const std::string two = std::string(kMinimal) + "[controllers.lqg]\nplugin = \"lqg\"\n";
+  const Deployment d = ParseDeployment(two + R"(
+[[schedule]]
+t_s = 20.0
+swap = "lqg"
+[[schedule]]
+t_s = 10.0
+reference = [0.2, -0.1]
+ramp_s = 2.0
+[[schedule]]
+t_s = 30.0
+swap = "pid"
+)", "test.toml");
+  ASSERT_EQ(d.schedule.size(), 3U);
+  EXPECT_DOUBLE_EQ(d.schedule[0].t_s, 10.0);
+  EXPECT_EQ(d.schedule[0].kind, rotorlab::config::ScheduledAction::Kind::kReference);
+  EXPECT_DOUBLE_EQ(d.schedule[0].ramp_s, 2.0);
+  EXPECT_EQ(d.schedule[1].controller, "lqg");
+  EXPECT_EQ(d.schedule[2].controller, "pid");
+
+  EXPECT_EQ(ErrorOf(two + "[[schedule]]\nt_s = 1\nswap = \"nope\"\n").key(), "schedule[0].swap");
+  EXPECT_EQ(ErrorOf(two + "[[schedule]]\nt_s = 1\nswap = \"pid\"\n").key(), "schedule.swap");  // already active
+  EXPECT_EQ(ErrorOf(two + "[[schedule]]\nt_s = 1\n").key(), "schedule[0].reference");
+  EXPECT_EQ(ErrorOf(two + "[[schedule]]\nt_s = 1\nswap = \"lqg\"\nreference = [0, 0]\n").key(), "schedule[0].swap");
+  EXPECT_EQ(ErrorOf(two + "[[schedule]]\nt_s = -1\nswap = \"lqg\"\n").key(), "schedule[0].t_s");
+  EXPECT_EQ(ErrorOf(two + "[[schedule]]\nt_s = 1\nswap = \"lqg\"\nwhen = 3\n").key(), "schedule[0].when");
+
+  const std::array<std::string_view, 2> outputs{"az", "el"};
+  const std::array<std::string_view, 1> none{"d"};
+  const Deployment bad = ParseDeployment(two + "[[schedule]]\nt_s = 1\nreference = [0.1]\n", "test.toml");
+  try {
+    rotorlab::config::CheckAgainstPlant(bad, 6, outputs, none);
+    ADD_FAILURE() << "a reference of the wrong length passed";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "schedule.reference");
+  }
+}

@@ -126,6 +126,10 @@ void Executive::DrainEvents() {
         last_reason_.store(static_cast<uint8_t>(e.reason));
         last_event_cycle_.store(e.cycle);
         break;
+      case RtEvent::kScheduled:
+        if (e.reason == Reason::kNone) spdlog::info("cycle {}: scheduled action applied; '{}' active", e.cycle, active_controller());
+        else spdlog::warn("cycle {}: scheduled action refused ({})", e.cycle, ReasonName(e.reason));
+        break;
     }
   }
 }

@@ -55,6 +55,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   active_slot_rt_ = AssignSlot(active->name);
   active_slot_.store(active_slot_rt_);
   param_version_.store(1);
+  PrepareSchedule();
   spdlog::info("controller '{}' loaded from {} ({} {})", active->name, library->path(), library->table().name, library->table().version);
 
   ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
@@ -64,7 +65,8 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
 
   const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;
   dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback);
-  state_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kState);
+  state_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_State_desc, ipc::kStateTopic,
+                                                   config_.telemetry.lossless ? ipc::TopicQos::kStateLossless : ipc::TopicQos::kState);
   status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
   command_reader_ = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand);
   reply_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand);
@@ -72,6 +74,29 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
 }
 
 Executive::~Executive() = default;
+
+void Executive::PrepareSchedule() {
+  for (const auto& action : config_.schedule) {
+    ScheduledRequest s{};
+    // The cycle whose time is t_s: cycle k runs at (k − 1) periods.
+    s.cycle = static_cast<uint64_t>(std::llround(action.t_s * config_.executive.rate_hz)) + 1;
+    if (action.kind == config::ScheduledAction::Kind::kReference) {
+      s.request.kind = RtRequestMessage::kReference;
+      s.request.n_values = static_cast<uint32_t>(std::min<size_t>(action.reference.size(), ipc::kMaxChannels));
+      std::copy_n(action.reference.begin(), s.request.n_values, s.request.values);
+      s.request.ramp_s = action.ramp_s;
+    } else {
+      // Each scheduled swap gets its own instance, configured now, off the RT thread.
+      const config::ControllerConfig* cfg = config_.FindController(action.controller);
+      instances_.push_back(std::make_unique<ControllerInstance>(loader_->Load(cfg->plugin), rig_, *cfg, &param_history_[cfg->name].back()));
+      s.request.kind = RtRequestMessage::kSwap;
+      s.request.candidate = instances_.back().get();
+      s.request.candidate_slot = AssignSlot(cfg->name);
+    }
+    schedule_.push_back(s);
+  }
+  if (!schedule_.empty()) spdlog::info("schedule: {} timed actions, the first at cycle {}", schedule_.size(), schedule_.front().cycle);
+}
 
 const char* Executive::ReasonName(Reason reason) noexcept {
   switch (reason) {
@@ -170,10 +195,29 @@ void Executive::FlushEvents() noexcept {
   n_unsent_ -= sent;
 }
 
+void Executive::Answer(uint64_t cycle) noexcept {
+  if (!current_scheduled_) {
+    mailbox_.Reply(reply_);
+    return;
+  }
+  // Nobody waits for a scheduled request: its outcome goes to the command thread's log.
+  PostEvent({RtEvent::kScheduled, reply_.result == CommandResult::kOk ? reply_.effective_cycle : cycle,
+             reply_.result == CommandResult::kOk ? Reason::kNone : (reply_.reason == Reason::kNone ? Reason::kAborted : reply_.reason), nullptr,
+             nullptr});
+}
+
 void Executive::ServeMailbox(uint64_t cycle) noexcept {
   if (reply_pending_) return;  // one request at a time; a shadow phase spans cycles
   RtRequestMessage request{};
-  if (!mailbox_.TryReceive(request)) return;
+  // A due schedule entry first (it must land on its cycle), then the mailbox.
+  if (next_scheduled_ < schedule_.size() && schedule_[next_scheduled_].cycle <= cycle) {
+    request = schedule_[next_scheduled_++].request;
+    current_scheduled_ = true;
+  } else if (mailbox_.TryReceive(request)) {
+    current_scheduled_ = false;
+  } else {
+    return;
+  }
   current_ = request;
   reply_ = RtReplyMessage{};
   reply_.effective_cycle = cycle;
@@ -185,7 +229,7 @@ void Executive::ServeMailbox(uint64_t cycle) noexcept {
       timing_.controller_time.Reset();
       timing_.cycle_time.Reset();
       timing_.reset_cycle.store(cycle, std::memory_order_relaxed);
-      mailbox_.Reply(reply_);
+      Answer(cycle);
       return;
     case RtRequestMessage::kReference: {
       const uint32_t n = std::min(request.n_values, rig_.n_r);
@@ -196,13 +240,13 @@ void Executive::ServeMailbox(uint64_t cycle) noexcept {
         ramp_to_[i] = request.values[i];
         if (ramp_cycles_ == 0) reference_[i] = request.values[i];
       }
-      mailbox_.Reply(reply_);
+      Answer(cycle);
       return;
     }
     case RtRequestMessage::kReset:
       fault_latched_ = false;
       activated_ = false;  // bumpless restart from the safe output at the next good cycle
-      mailbox_.Reply(reply_);
+      Answer(cycle);
       return;
     case RtRequestMessage::kSwap:
     case RtRequestMessage::kShadow:
@@ -281,7 +325,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     stats_.swaps.store(stats_.swaps.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     reply_.effective_cycle = cycle;
     reply_.result = CommandResult::kOk;
-    mailbox_.Reply(reply_);
+    Answer(cycle);
     reply_pending_ = false;
   }
   if (!activated_) activated_ = active_->Activate(seed) == RL_OK;
@@ -291,7 +335,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     rollback_block_ = current_.block;
     params_rollback_until_cycle_ = cycle + window_cycles_;
     reply_.effective_cycle = cycle;
-    mailbox_.Reply(reply_);
+    Answer(cycle);
     reply_pending_ = false;
   }
 
@@ -352,7 +396,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
       candidate_ = nullptr;
       candidate_slot_.store(kNoSlot, std::memory_order_release);
       shadow_remaining_ = 0;
-      mailbox_.Reply(reply_);
+      Answer(cycle);
       reply_pending_ = false;
     } else {
       for (uint32_t i = 0; i < n_u; ++i) {
@@ -370,7 +414,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
           candidate_ = nullptr;
           candidate_slot_.store(kNoSlot, std::memory_order_release);
           reply_.effective_cycle = cycle;
-          mailbox_.Reply(reply_);
+          Answer(cycle);
           reply_pending_ = false;
         }
       }
@@ -402,6 +446,7 @@ void Executive::RtLoop() noexcept {
   // else, on the simulator's time, so that a run is reproducible.
   const bool timer_mode = config_.executive.timing == "timer";
   const bool lockstep = config_.executive.timing == "lockstep";
+  const bool lossless_wait = lockstep && config_.telemetry.lossless;
   rt::PeriodicTimer timer(period_ns);
   ipc::SensorSample sample;
   uint64_t last_seq = 0;
@@ -490,6 +535,9 @@ void Executive::RtLoop() noexcept {
     std::copy_n(sample.y, n_y, rec.y);
     std::copy_n(reference_, n_r, rec.r);
     std::copy_n(u, n_u, rec.u);
+    // Lossless telemetry in lockstep: time stands still while the telemetry thread catches up,
+    // so an experiment's record has every cycle. Elsewhere the ring drops and counts.
+    while (lossless_wait && ring_.full() && !stop_.load(std::memory_order_relaxed)) rt::SleepUntilNs(MonotonicNowNs() + 20'000);
     (void)ring_.try_push(rec);
 
     // 6. Timing. Lockstep runs on simulated time: its wake-ups have no deadline and its samples
@@ -513,7 +561,7 @@ void Executive::RtLoop() noexcept {
     reply_.result = CommandResult::kRefused;
     reply_.reason = Reason::kAborted;
     reply_.effective_cycle = 0;
-    mailbox_.Reply(reply_);
+    Answer(cycle);
     reply_pending_ = false;
     if (current_.kind == RtRequestMessage::kParams) PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kAborted, active_, current_.block});
   }

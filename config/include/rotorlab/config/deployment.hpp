@@ -101,11 +101,28 @@ struct TelemetryConfig {
   bool publish_state = true;       ///< false: no State on DDS (Status only), e.g. for latency benchmarks
   int state_decimation = 10;       ///< publish State every N cycles
   double status_period_ms = 500.0;
+  /// Every State sample to every reader: a reliable keep-all writer and, in lockstep, an RT loop
+  /// that waits for telemetry ring space instead of dropping. Set by `rotorlab experiment`; on a
+  /// real rig a slow reader would then stall the telemetry (never the RT loop outside lockstep).
+  bool lossless = false;
 };
 
 struct DdsConfig {
   int domain = 0;
   bool loopback = true;  ///< interface lo, no multicast, peer 127.0.0.1
+};
+
+/// A timed action of the executive ([[schedule]]): a reference step (or ramp) or a controller swap
+/// at the cycle whose time is t_s. In lockstep that is simulated time exactly, which is what
+/// `rotorlab experiment` relies on; in timer and sensor mode it is the cycle count since start.
+struct ScheduledAction {
+  enum class Kind { kReference, kSwap };
+  Kind kind = Kind::kReference;
+  double t_s = 0.0;               ///< [s] from the first cycle
+  std::vector<double> reference;  ///< kReference: one value per output [output units]
+  double ramp_s = 0.0;            ///< kReference: linear ramp from the current reference [s]; 0 = step
+  std::string controller;         ///< kSwap: a [controllers.NAME]
+  int line = 0;
 };
 
 struct Deployment {
@@ -119,6 +136,7 @@ struct Deployment {
   TelemetryConfig telemetry;
   DdsConfig dds;
   std::vector<ControllerConfig> controllers;
+  std::vector<ScheduledAction> schedule;  ///< sorted by t_s (stable)
 
   [[nodiscard]] const ControllerConfig* FindController(const std::string& name) const noexcept;
 };

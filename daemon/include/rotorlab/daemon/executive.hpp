@@ -110,14 +110,25 @@ class Executive {
   };
   /// RT → command thread: things to destroy or report, in order.
   struct RtEvent {
-    enum Kind : uint8_t { kRetire, kReleaseBlock, kRolledBack, kParamsRolledBack, kFault } kind;
+    enum Kind : uint8_t { kRetire, kReleaseBlock, kRolledBack, kParamsRolledBack, kFault, kScheduled } kind;
     uint64_t cycle;
     Reason reason;
     ControllerInstance* instance;
     rl_param_block* block;
   };
 
+  /// A [[schedule]] entry, prepared at construction (swap candidates included) and applied by the
+  /// RT thread at its cycle like a mailbox request, without anyone waiting for the reply.
+  struct ScheduledRequest {
+    uint64_t cycle;
+    RtRequestMessage request;
+  };
+
   void RtThreadMain();
+  /// Construction. Turn config_.schedule into schedule_.
+  void PrepareSchedule();
+  /// RT. Answer the request in progress: to the mailbox, or as an event for a scheduled one.
+  void Answer(uint64_t cycle) noexcept;
   void RtLoop() noexcept;
   void TelemetryThreadMain();
   void CommandThreadMain();
@@ -192,6 +203,9 @@ class Executive {
   bool pending_commit_ = false;
   bool reply_pending_ = false;  // a request is in progress over several cycles (shadow)
   RtRequestMessage current_{};
+  bool current_scheduled_ = false;           // current_ came from schedule_
+  std::vector<ScheduledRequest> schedule_;   // sorted by cycle; sized before the RT thread starts
+  size_t next_scheduled_ = 0;
   RtReplyMessage reply_{};
   uint64_t shadow_remaining_ = 0;
   bool commit_after_shadow_ = false;
