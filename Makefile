@@ -2,11 +2,12 @@
 #   make demo   installs the dependencies, builds, runs the simulated TRMS under rotorlabd with a live monitor
 #   make test   installs the dependencies, builds, runs the whole test suite with ctest
 #   make bench  the benchmarks (bench/), each a ratio against a reference from the same run
+#   make experiments  the thesis' experiments (experiments/), with metrics and plots
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test bench clean
+.PHONY: all deps build demo test bench experiments clean
 
 all: build
 
@@ -33,6 +34,11 @@ bench: build
 	bench/swap.sh $(BUILD) 5000
 	$(BUILD)/bench/bench_plugin_update
 	bench/lqg_synthesis.sh $(BUILD)
+
+# The thesis experiments (experiments/*.toml) on the whole stack in lockstep; results, metrics and
+# plots in $(BUILD)/experiments/NAME (docs/experiments.md, docs/results.md).
+experiments: build
+	experiments/run_all.sh $(BUILD) $(BUILD)/experiments
 
 clean:
 	rm -rf $(BUILD)

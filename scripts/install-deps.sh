@@ -14,6 +14,7 @@ packages=(
   procps python3
   rt-tests stress-ng util-linux
   octave octave-control
+  gnuplot-nox
 )
 
 sudo_cmd=()

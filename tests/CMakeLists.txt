@@ -3,6 +3,7 @@
 # running one, never both: design.md §8); each test uses its own rig name and DDS domain.
 add_library(rotorlab_testing INTERFACE)
 target_include_directories(rotorlab_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(rotorlab_testing INTERFACE rotorlab::common)
 
 add_test(NAME roudi_start COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/roudi_fixture.sh start)
 add_test(NAME roudi_stop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/roudi_fixture.sh stop)
@@ -73,3 +74,4 @@ endforeach()
 rotorlab_integration_test(integration_commands_cli SOURCES integration/commands_cli_test.cpp)
 rotorlab_integration_test(integration_lqg_stack SOURCES integration/lqg_stack_test.cpp)
 rotorlab_integration_test(integration_quad_stack SOURCES integration/quad_stack_test.cpp)
+rotorlab_integration_test(integration_experiment SOURCES integration/experiment_test.cpp)

@@ -34,4 +34,10 @@ StepMetrics ComputeStepMetrics(std::span<const double> t, std::span<const double
   return m;
 }
 
+double SquareIntegral(std::span<const double> t, std::span<const double> u) noexcept {
+  double sum = 0.0;
+  for (size_t k = 1; k < t.size() && k < u.size(); ++k) sum += 0.5 * (t[k] - t[k - 1]) * (u[k - 1] * u[k - 1] + u[k] * u[k]);
+  return sum;
+}
+
 }  // namespace rotorlab::control

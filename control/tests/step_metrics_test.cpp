@@ -43,3 +43,8 @@ TEST(StepMetrics, UnderdampedOvershootAndNegativeSteps) {
   EXPECT_NEAR(ComputeStepMetrics(t, yn, rn).overshoot, expected, 1e-4);
   EXPECT_THROW((void)ComputeStepMetrics(std::vector<double>{0.0}, std::vector<double>{0.0}, std::vector<double>{0.0}), std::invalid_argument);
 }
+
+TEST(StepMetrics, SquareIntegralIsTrapezoidal) {
+  const std::vector<double> t{0.0, 1.0, 2.0}, u{1.0, 1.0, 3.0};
+  EXPECT_DOUBLE_EQ(rotorlab::control::SquareIntegral(t, u), 1.0 + 5.0);
+}

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dds_client.hpp"
+#include "rotorlab/plants/plant.hpp"
 
 namespace rotorlab::tools {
 
@@ -43,6 +44,22 @@ int RunCommand(const ConnectOptions& connect, const CommandOptions& command);
 
 /// `rotorlab design`: exit 0, 1 unknown controller, 3 no such report.
 int RunDesign(const std::string& config_path, const std::string& controller, const std::string& what, bool json);
+
+/// `rotorlab experiment SCENARIO --out DIR` (docs/experiments.md): exit 0 done, 1 the run failed or
+/// lost samples, 2 the scenario or its deployment refused.
+struct ExperimentOptions {
+  std::string scenario;
+  std::string out_dir;
+  bool plots = true;
+  bool quiet = false;
+};
+int RunExperiment(const ExperimentOptions& options);
+
+/// outputs.png (each output against its reference) and inputs.png from a data.csv of `rotorlab
+/// experiment`, through gnuplot (the script is kept as plot.gp). `changes`: when the active
+/// controller changed, drawn as vertical lines. False (and a message) if gnuplot failed.
+bool WritePlots(const std::string& csv, const std::string& dir, const std::string& title, const plants::Plant& plant,
+                const std::vector<std::pair<double, std::string>>& changes);
 
 int RunMonitor(const ConnectOptions& connect, const MonitorOptions& options);
 int RunStatus(const ConnectOptions& connect, bool json);

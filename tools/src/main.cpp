@@ -82,6 +82,15 @@ int main(int argc, char** argv) {
   design->add_flag("--json", design_json, "print only the JSON report");
   design->add_option("--report", design_what, "which report (default: design)");
 
+  // Experiments: the whole stack in lockstep, started and stopped by this process.
+  rotorlab::tools::ExperimentOptions experiment;
+  bool no_plots = false;
+  auto* exp = app.add_subcommand("experiment", "run a scenario on the whole stack in lockstep; write data.csv, metrics.json and plots");
+  exp->add_option("scenario", experiment.scenario, "scenario file (docs/experiments.md)")->required();
+  exp->add_option("--out", experiment.out_dir, "output directory (created)")->required();
+  exp->add_flag("--no-plots", no_plots, "skip the PNG plots");
+  exp->add_flag("-q,--quiet", experiment.quiet, "no progress bar");
+
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;
   auto* plant_cmd = app.add_subcommand("plant", "the plant models: info, linearize, trim");
@@ -137,6 +146,10 @@ int main(int argc, char** argv) {
     if (stop->parsed()) {
       cmd.verb = "stop";
       return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (exp->parsed()) {
+      experiment.plots = !no_plots;
+      return rotorlab::tools::RunExperiment(experiment);
     }
     if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_what, design_json);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);

@@ -8,6 +8,7 @@
 //   iae, ise    ∫|e| dt, ∫e² dt (trapezoidal)
 // Not realtime-safe (spans of a whole run); pure.
 
+#include <cstddef>
 #include <span>
 
 namespace rotorlab::control {
@@ -24,5 +25,8 @@ struct StepMetrics {
 /// t, y, r of equal length ≥ 2, t increasing [s]. The step is r(end) − y(0); a zero step gives
 /// rise −1 and the integrals only.
 StepMetrics ComputeStepMetrics(std::span<const double> t, std::span<const double> y, std::span<const double> r);
+
+/// ∫u² dt (trapezoidal) over t, u of equal length. Pure.
+double SquareIntegral(std::span<const double> t, std::span<const double> u) noexcept;
 
 }  // namespace rotorlab::control

@@ -39,6 +39,7 @@ class DdsParticipant {
 
 enum class TopicQos : uint8_t {
   kState,   ///< best effort, keep-last (telemetry stream)
+  kStateLossless,  ///< reliable, keep-all: every State reaches every reader, a slow reader slows the writer (experiments)
   kStatus,  ///< reliable, transient-local, keep-last 1 (late joiners get the latest)
   kCommand, ///< reliable, volatile, keep-last 32 (commands and their replies: none lost, none replayed to late joiners)
 };

@@ -66,6 +66,10 @@ class Plant {
   /// Where the rig rests with the safe output applied: the simulator's default initial state.
   virtual void RestState(std::span<double> x) const noexcept = 0;
 
+  /// The input that mainly drives an output (the TRMS elevation: the main rotor), for per-axis
+  /// effort figures; −1 when every input acts on it together (the quadrotor's rotors).
+  [[nodiscard]] virtual int axis_input(size_t output) const noexcept = 0;
+
   /// The coordinate the trim solver is parameterised by ("elevation" [rad] or "altitude" [m]).
   [[nodiscard]] virtual std::string_view trim_coordinate() const noexcept = 0;
   /// An equilibrium (x*, u*) with f(x*, u*) = 0 at the given value of trim_coordinate().
@@ -82,6 +86,14 @@ class NamedPlant : public Plant {
   [[nodiscard]] std::span<const std::string_view> input_names() const noexcept final { return Model::kInputNames; }
   [[nodiscard]] std::span<const std::string_view> output_names() const noexcept final { return Model::kOutputNames; }
   [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept final { return Model::kDisturbanceNames; }
+  /// From Model::kAxisInputs (one entry per output) if it declares one.
+  [[nodiscard]] int axis_input(size_t output) const noexcept final {
+    if constexpr (requires { Model::kAxisInputs; }) {
+      return output < Model::kAxisInputs.size() ? Model::kAxisInputs[output] : -1;
+    } else {
+      return -1;
+    }
+  }
 };
 
 }  // namespace rotorlab::plants

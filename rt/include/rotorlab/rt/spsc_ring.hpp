@@ -41,6 +41,15 @@ class SpscRing {
     return true;
   }
 
+  /// Producer only. Realtime-safe, wait-free. Would try_push fail now? (For a producer that may
+  /// wait instead of dropping: the lockstep executive with lossless telemetry.)
+  [[nodiscard]] bool full() noexcept {
+    const size_t head = head_.load(std::memory_order_relaxed);
+    if (head - cached_tail_ < Capacity) return false;
+    cached_tail_ = tail_.load(std::memory_order_acquire);
+    return head - cached_tail_ >= Capacity;
+  }
+
   /// Realtime-safe, wait-free. Returns false when empty.
   [[nodiscard]] bool try_pop(T& out) noexcept {
     const size_t tail = tail_.load(std::memory_order_relaxed);  // only the consumer writes tail_

@@ -1,0 +1,92 @@
+#pragma once
+// A child process with its output redirected to files: spawn, signal, wait with a timeout, read
+// what it wrote. Used by `rotorlab experiment` (which runs the stack) and by the integration
+// tests. Not realtime-safe.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace rotorlab {
+
+/// argv[0] is looked up on PATH unless it contains a slash. The destructor kills (SIGKILL) and
+/// reaps a child that is still running, so that none outlives its owner.
+class ChildProcess {
+ public:
+  ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path)
+      : stdout_path_(stdout_path), stderr_path_(stderr_path) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int out = open(stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(out, STDOUT_FILENO);
+      dup2(err, STDERR_FILENO);
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execvp(args[0], args.data());
+      _exit(127);
+    }
+  }
+  ~ChildProcess() {
+    if (pid_ > 0 && !exit_status_) {
+      kill(pid_, SIGKILL);
+      int st = 0;
+      waitpid(pid_, &st, 0);
+    }
+  }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  void Signal(int sig) const { kill(pid_, sig); }
+
+  /// The exit status (WEXITSTATUS, or 128 + signal) if it exits within timeout_s.
+  std::optional<int> WaitFor(double timeout_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!exit_status_) {
+      int st = 0;
+      const pid_t r = waitpid(pid_, &st, WNOHANG);
+      if (r == pid_) {
+        exit_status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        break;
+      }
+      if (std::chrono::steady_clock::now() > deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return exit_status_;
+  }
+  [[nodiscard]] bool running() {
+    if (exit_status_) return false;
+    int st = 0;
+    if (waitpid(pid_, &st, WNOHANG) == pid_) {
+      exit_status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      return false;
+    }
+    return true;
+  }
+  [[nodiscard]] std::string Stdout() const { return ReadFile(stdout_path_); }
+  [[nodiscard]] std::string Stderr() const { return ReadFile(stderr_path_); }
+
+  static std::string ReadFile(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::optional<int> exit_status_;
+  std::string stdout_path_, stderr_path_;
+};
+
+}  // namespace rotorlab

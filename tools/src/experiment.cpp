@@ -1,0 +1,406 @@
+// `rotorlab experiment SCENARIO.toml --out DIR` (docs/experiments.md): the whole stack in lockstep
+// — iox-roudi (reused if one runs), rotorlab-sim, rotorlabd and a DDS recorder in this process —
+// on a deployment derived from the scenario; then data.csv (every cycle), metrics.json and plots.
+#include <dirent.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "commands.hpp"
+#include "rotorlab/common/child_process.hpp"
+#include "rotorlab/common/csv_table.hpp"
+#include "rotorlab/common/json.hpp"
+#include "rotorlab/config/deployment.hpp"
+#include "rotorlab/config/scenario.hpp"
+#include "rotorlab/control/step_metrics.hpp"
+#include "rotorlab/ipc/dds.hpp"
+#include "rotorlab/plants/plant_factory.hpp"
+
+namespace rotorlab::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool ProcessRunning(const std::string& comm) {
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return false;
+  bool found = false;
+  while (dirent* e = readdir(proc)) {
+    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
+    std::ifstream in(std::string("/proc/") + e->d_name + "/comm");
+    std::string name;
+    if (std::getline(in, name) && name == comm) {
+      found = true;
+      break;
+    }
+  }
+  closedir(proc);
+  return found;
+}
+
+/// rotorlabd and rotorlab-sim live next to this program (build/bin, or /usr/bin when installed).
+std::string SiblingProgram(const char* name) {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path sibling = self.parent_path() / name;
+    if (fs::exists(sibling)) return sibling.string();
+  }
+  return name;  // from PATH
+}
+
+/// The number after "key": in a JSON line (the simulator's exit summary).
+double JsonNumber(const std::string& text, const std::string& key, double fallback) {
+  const auto pos = text.find("\"" + key + "\":");
+  if (pos == std::string::npos) return fallback;
+  return std::strtod(text.c_str() + pos + key.size() + 3, nullptr);
+}
+
+std::string Tail(const std::string& text, size_t lines) {
+  size_t pos = text.size();
+  for (size_t n = 0; n <= lines && pos > 0; ++n) pos = text.rfind('\n', pos - 1);
+  return pos == std::string::npos ? text : text.substr(pos + 1);
+}
+
+class Progress {
+ public:
+  Progress(double duration_s, bool quiet) : duration_s_(duration_s), quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+  void Update(double t_s, double wall_s) {
+    if (quiet_) return;
+    const double f = std::clamp(t_s / duration_s_, 0.0, 1.0);
+    const double speed = wall_s > 0 ? t_s / wall_s : 0.0;
+    if (tty_) {
+      constexpr int kWidth = 40;
+      const int filled = static_cast<int>(f * kWidth);
+      std::fprintf(stderr, "\r  [%s%s] %3.0f %%  %7.2f / %.2f s simulated  %5.1fx real time", std::string(static_cast<size_t>(filled), '#').c_str(),
+                   std::string(static_cast<size_t>(kWidth - filled), '.').c_str(), 100 * f, t_s, duration_s_, speed);
+    } else if (static_cast<int>(10 * f) > last_decile_) {
+      last_decile_ = static_cast<int>(10 * f);
+      std::fprintf(stderr, "  %3d %%  %.2f / %.2f s simulated  %.1fx real time\n", 10 * last_decile_, t_s, duration_s_, speed);
+    }
+  }
+  void Done() const {
+    if (!quiet_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  double duration_s_;
+  bool quiet_, tty_;
+  int last_decile_ = -1;
+};
+
+struct Record {
+  std::vector<StateSample> samples;       // by cycle
+  std::vector<std::vector<double>> true_y;  // per sample: h(x) of the simulator's true state
+  uint64_t lost = 0;                      // cycles the recorder missed
+};
+
+/// The noise-free outputs h(x) at each recorded cycle, from the true state in the simulator's log
+/// (row k is simulated time k·period, as is the sample a cycle used). @throws on a bad log.
+void AddTrueOutputs(Record& rec, const std::string& sim_log, const plants::Plant& plant, double period_s) {
+  const CsvTable log = ReadCsv(sim_log);
+  std::vector<size_t> x_cols;
+  for (auto n : plant.state_names()) x_cols.push_back(log.Column("x_" + std::string(n)));
+  std::vector<double> x(x_cols.size()), y(plant.num_outputs());
+  rec.true_y.clear();
+  for (const auto& s : rec.samples) {
+    const auto k = static_cast<size_t>(std::llround(s.t / period_s));
+    if (k >= log.rows.size()) throw std::runtime_error("the simulator log ends before cycle " + std::to_string(s.cycle));
+    for (size_t i = 0; i < x_cols.size(); ++i) x[i] = log.rows[k][x_cols[i]];
+    plant.Output(x, y);
+    rec.true_y.push_back(y);
+  }
+}
+
+/// data.csv: t_s, cycle, y_*, r_*, u_*, controller, y_true_* — one row per cycle.
+void WriteData(const std::string& path, const Record& rec, const plants::Plant& plant) {
+  std::ofstream out(path);
+  out << "t_s,cycle";
+  for (auto n : plant.output_names()) out << ",y_" << n;
+  for (auto n : plant.output_names()) out << ",r_" << n;
+  for (auto n : plant.input_names()) out << ",u_" << n;
+  out << ",controller";
+  for (auto n : plant.output_names()) out << ",y_true_" << n;
+  out << "\n";
+  char buf[32];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+  };
+  for (size_t k = 0; k < rec.samples.size(); ++k) {
+    const StateSample& s = rec.samples[k];
+    out << num(s.t) << ',' << s.cycle;
+    for (double v : s.y) out << ',' << num(v);
+    for (double v : s.r) out << ',' << num(v);
+    for (double v : s.u) out << ',' << num(v);
+    out << ',' << s.controller;
+    for (double v : rec.true_y[k]) out << ',' << num(v);
+    out << '\n';
+  }
+}
+
+/// The recorded run as columns, for the metrics.
+struct Columns {
+  std::vector<double> t;
+  std::vector<std::vector<double>> y_true, r, u;  // [channel][sample]
+};
+
+Columns ToColumns(const Record& rec, const plants::Plant& plant) {
+  Columns c;
+  const size_t n = rec.samples.size();
+  c.t.resize(n);
+  c.y_true.assign(plant.num_outputs(), std::vector<double>(n));
+  c.r.assign(plant.num_outputs(), std::vector<double>(n));
+  c.u.assign(plant.num_inputs(), std::vector<double>(n));
+  for (size_t k = 0; k < n; ++k) {
+    const StateSample& s = rec.samples[k];
+    c.t[k] = s.t;
+    for (size_t i = 0; i < c.r.size(); ++i) {
+      c.y_true[i][k] = rec.true_y[k][i];
+      c.r[i][k] = s.r[i];
+    }
+    for (size_t j = 0; j < c.u.size(); ++j) c.u[j][k] = s.u[j];
+  }
+  return c;
+}
+
+/// One axis over the samples [begin, end): the step metrics of ComputeStepMetrics on the true
+/// output (with σ = 0.01 rad of measurement noise the measured output of a 0.5 rad step never
+/// stays inside the 2 % band), sse as the mean error over the window's last second (or tenth),
+/// effort ∫u² dt and peak |u| of the axis' input (plant.axis_input; all inputs if none).
+void WriteAxis(json::Writer& w, const Columns& c, const plants::Plant& plant, size_t axis, size_t begin, size_t end, double period_s) {
+  const size_t len = end - begin;
+  auto window = [&](const std::vector<double>& v) { return std::span<const double>(v.data() + begin, len); };
+  const control::StepMetrics m =
+      len >= 2 ? control::ComputeStepMetrics(window(c.t), window(c.y_true[axis]), window(c.r[axis])) : control::StepMetrics{};
+  const size_t tail = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(std::lround(1.0 / period_s)), len / 10));
+  double error_sum = 0.0;
+  for (size_t k = end - tail; k < end; ++k) error_sum += c.r[axis][k] - c.y_true[axis][k];
+  const int a = plant.axis_input(axis);
+  double effort = 0.0, peak = 0.0;
+  for (size_t j = 0; j < c.u.size(); ++j) {
+    if (a >= 0 && static_cast<size_t>(a) != j) continue;
+    effort += control::SquareIntegral(window(c.t), window(c.u[j]));
+    for (double v : window(c.u[j])) peak = std::max(peak, std::abs(v));
+  }
+  w.BeginObject();
+  w.Key("rise_s").Number(m.rise_s).Key("settling_s").Number(m.settling_s).Key("overshoot").Number(m.overshoot);
+  w.Key("sse").Number(std::abs(error_sum / static_cast<double>(tail))).Key("iae").Number(m.iae).Key("ise").Number(m.ise);
+  w.Key("effort").Number(effort).Key("peak_u").Number(peak);
+  w.Key("input").String(a >= 0 ? std::string(plant.input_names()[static_cast<size_t>(a)]) : std::string("all"));
+  w.EndObject();
+}
+
+/// metrics.json (docs/experiments.md): "axes" is the first step (the scenario's first [[reference]],
+/// or the deployment's reference from t = 0) up to the next [[reference]]; "steps" has every
+/// [[reference]] entry's window; "inputs" and "controllers" cover the whole run.
+std::string Metrics(const config::Scenario& sc, const Record& rec, const plants::Plant& plant, double period_s, double wall_s) {
+  const Columns c = ToColumns(rec, plant);
+  const size_t n = c.t.size(), n_y = plant.num_outputs();
+  std::vector<double> step_times;
+  for (const auto& r : sc.references) step_times.push_back(r.t_s);
+  if (step_times.empty() || step_times.front() > 0.0) step_times.insert(step_times.begin(), 0.0);
+  auto index_at = [&](double t_s) {
+    return static_cast<size_t>(std::lower_bound(c.t.begin(), c.t.end(), t_s - 0.5 * period_s) - c.t.begin());
+  };
+  auto window_of = [&](size_t s) { return std::pair{index_at(step_times[s]), s + 1 < step_times.size() ? index_at(step_times[s + 1]) : n}; };
+
+  json::Writer w;
+  w.BeginObject().Key("scenario").String(sc.path).Key("title").String(sc.title);
+  w.Key("cycles").Unsigned(n).Key("lost_samples").Unsigned(rec.lost).Key("duration_s").Number(n > 0 ? c.t.back() : 0.0);
+  w.Key("wall_s").Number(wall_s);
+  w.Key("axes").BeginObject();
+  if (n >= 2) {
+    const auto [begin, end] = window_of(0);
+    for (size_t i = 0; i < n_y; ++i) {
+      w.Key(plant.output_names()[i]);
+      WriteAxis(w, c, plant, i, begin, end, period_s);
+    }
+  }
+  w.EndObject();
+  w.Key("steps").BeginArray();
+  for (size_t s = 0; s < step_times.size() && n >= 2; ++s) {
+    const auto [begin, end] = window_of(s);
+    if (end <= begin + 1) continue;
+    w.BeginObject().Key("t_s").Number(step_times[s]).Key("until_s").Number(c.t[end - 1]);
+    w.Key("reference").Numbers(std::vector<double>(rec.samples[end - 1].r));
+    w.Key("axes").BeginObject();
+    for (size_t i = 0; i < n_y; ++i) {
+      w.Key(plant.output_names()[i]);
+      WriteAxis(w, c, plant, i, begin, end, period_s);
+    }
+    w.EndObject().EndObject();
+  }
+  w.EndArray();
+  w.Key("inputs").BeginObject();
+  for (size_t j = 0; j < c.u.size() && n >= 2; ++j) {
+    double peak = 0, final_sum = 0;
+    for (double v : c.u[j]) peak = std::max(peak, std::abs(v));
+    const size_t tail = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(std::lround(1.0 / period_s)), n / 10));
+    for (size_t k = n - tail; k < n; ++k) final_sum += c.u[j][k];
+    w.Key(plant.input_names()[j]).BeginObject();
+    w.Key("initial").Number(c.u[j].front()).Key("final").Number(final_sum / static_cast<double>(tail)).Key("peak").Number(peak);
+    w.Key("effort").Number(control::SquareIntegral(c.t, c.u[j])).EndObject();
+  }
+  w.EndObject();
+  // When the active controller changed (scheduled swaps, rollbacks).
+  w.Key("controllers").BeginArray();
+  for (size_t k = 0; k < n; ++k) {
+    if (k == 0 || rec.samples[k].controller != rec.samples[k - 1].controller) {
+      w.BeginObject().Key("t_s").Number(c.t[k]).Key("cycle").Unsigned(rec.samples[k].cycle).Key("controller").String(rec.samples[k].controller).EndObject();
+    }
+  }
+  w.EndArray().EndObject();
+  return w.str() + "\n";
+}
+
+}  // namespace
+
+int RunExperiment(const ExperimentOptions& options) {
+  const config::Scenario sc = config::LoadScenario(options.scenario);
+  const config::Deployment base = config::LoadDeployment(sc.config_path);
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + options.out_dir + ": " + ec.message());
+  const std::string dir = fs::absolute(options.out_dir).string();
+
+  // The derived deployment, written next to the results: it is exactly what ran. The rig name is
+  // this run's own, so that an experiment never touches a live rig on the same RouDi or domain.
+  const std::string rig_name = base.rig.name.substr(0, 30) + "-exp" + std::to_string(getpid());
+  std::unique_ptr<plants::Plant> base_plant;
+  try {
+    base_plant = plants::MakePlant(base.rig.plant, base.plant);
+  } catch (const SettingError& e) {
+    throw config::PlantSettingError(base, e);
+  }
+  const std::vector<std::string_view> outputs(base_plant->output_names().begin(), base_plant->output_names().end());
+  const std::string deployment_path = dir + "/deployment.toml";
+  std::ofstream(deployment_path) << config::ExperimentDeployment(sc, outputs, rig_name);
+  const config::Deployment d = config::LoadDeployment(deployment_path);
+  std::unique_ptr<plants::Plant> plant;
+  try {
+    plant = plants::MakePlant(d.rig.plant, d.plant);
+  } catch (const SettingError& e) {
+    throw config::PlantSettingError(d, e);
+  }
+  config::CheckAgainstPlant(d, plant->num_states(), plant->output_names(), plant->disturbance_names());
+  const double period_s = 1.0 / d.executive.rate_hz;
+  const auto expected_cycles = static_cast<uint64_t>(std::llround(sc.duration_s * d.executive.rate_hz));
+  if (!options.quiet) {
+    std::fprintf(stderr, "experiment '%s': %s, controller '%s', %.1f s at %.0f Hz, seed %llu -> %s\n", sc.title.c_str(), sc.config_path.c_str(),
+                 d.rig.controller.c_str(), sc.duration_s, d.executive.rate_hz, static_cast<unsigned long long>(sc.seed), dir.c_str());
+  }
+
+  std::unique_ptr<ChildProcess> roudi;
+  if (!ProcessRunning("iox-roudi")) {
+    roudi = std::make_unique<ChildProcess>(std::vector<std::string>{"iox-roudi", "-l", "warning"}, dir + "/roudi.log", dir + "/roudi.log");
+  }
+  auto stop_roudi = [&] {
+    if (roudi == nullptr) return;
+    roudi->Signal(SIGTERM);
+    (void)roudi->WaitFor(5.0);
+    roudi.reset();
+  };
+
+  // The recorder subscribes before the daemon exists, and the simulator starts only once the
+  // daemon's State writer has matched it: no cycle goes unrecorded.
+  ipc::DdsParticipant participant(d.dds.domain, d.dds.loopback);
+  ipc::DdsReader state_reader(participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kStateLossless);
+  Record rec;
+  rec.samples.reserve(expected_cycles + 16);
+  auto take = [&] {
+    state_reader.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& s) {
+      if (rig_name == s.rig) rec.samples.push_back(Decode(s));
+    });
+  };
+
+  ChildProcess daemon({SiblingProgram("rotorlabd"), "--config", deployment_path}, dir + "/daemon.out", dir + "/daemon.log");
+  const auto t_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  bool matched = false;
+  while (!matched && elapsed() < 15.0) {
+    if (!daemon.running()) {
+      stop_roudi();
+      std::fprintf(stderr, "rotorlab experiment: rotorlabd exited before the run:\n%s", Tail(daemon.Stderr(), 20).c_str());
+      return 1;
+    }
+    dds_subscription_matched_status_t st{};
+    matched = dds_get_subscription_matched_status(state_reader.handle(), &st) == DDS_RETCODE_OK && st.current_count > 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (!matched) {
+    daemon.Signal(SIGTERM);
+    stop_roudi();
+    std::fprintf(stderr, "rotorlab experiment: rotorlabd's State did not reach the recorder within 15 s (DDS domain %d)\n", d.dds.domain);
+    return 1;
+  }
+
+  char duration[32];
+  std::snprintf(duration, sizeof duration, "%.9g", sc.duration_s);
+  ChildProcess sim({SiblingProgram("rotorlab-sim"), "--config", deployment_path, "--duration", duration, "--log", dir + "/sim.csv"}, dir + "/sim.out",
+                   dir + "/sim.log");
+  const auto t_sim = std::chrono::steady_clock::now();
+  Progress progress(sc.duration_s, options.quiet);
+  while (sim.running()) {
+    if (state_reader.WaitForData(0.05)) take();
+    progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count());
+    if (!daemon.running()) break;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
+  const int sim_rc = sim.WaitFor(10.0).value_or(-1);
+  // The tail of the run is still in flight from the daemon's telemetry thread.
+  const auto published = static_cast<uint64_t>(JsonNumber(sim.Stdout(), "samples", 0));
+  for (auto idle = std::chrono::steady_clock::now(); std::chrono::steady_clock::now() - idle < std::chrono::seconds(2);) {
+    const size_t before = rec.samples.size();
+    if (state_reader.WaitForData(0.05)) take();
+    if (rec.samples.size() != before) idle = std::chrono::steady_clock::now();
+    if (rec.samples.size() >= published) break;
+  }
+  progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t + period_s, wall_s);
+  progress.Done();
+  const bool daemon_alive = daemon.running();
+  daemon.Signal(SIGTERM);
+  const int daemon_rc = daemon.WaitFor(10.0).value_or(-1);
+  stop_roudi();
+
+  if (sim_rc != 0 || !daemon_alive || daemon_rc != 0) {
+    std::fprintf(stderr, "rotorlab experiment: the run failed (rotorlab-sim exit %d, rotorlabd %s exit %d); logs in %s\n%s%s", sim_rc,
+                 daemon_alive ? "stopped with" : "died before the end,", daemon_rc, dir.c_str(), Tail(sim.Stderr(), 10).c_str(),
+                 Tail(daemon.Stderr(), 10).c_str());
+    return 1;
+  }
+  std::sort(rec.samples.begin(), rec.samples.end(), [](const auto& a, const auto& b) { return a.cycle < b.cycle; });
+  rec.samples.erase(std::unique(rec.samples.begin(), rec.samples.end(), [](const auto& a, const auto& b) { return a.cycle == b.cycle; }),
+                    rec.samples.end());
+  rec.lost = published > rec.samples.size() ? published - rec.samples.size() : 0;
+
+  AddTrueOutputs(rec, dir + "/sim.csv", *plant, period_s);
+  WriteData(dir + "/data.csv", rec, *plant);
+  std::ofstream(dir + "/metrics.json") << Metrics(sc, rec, *plant, period_s, wall_s);
+  std::vector<std::pair<double, std::string>> changes;
+  for (size_t k = 1; k < rec.samples.size(); ++k) {
+    if (rec.samples[k].controller != rec.samples[k - 1].controller) changes.emplace_back(rec.samples[k].t, rec.samples[k].controller);
+  }
+  const bool plotted = options.plots && WritePlots(dir + "/data.csv", dir, sc.title, *plant, changes);
+  if (!options.quiet) {
+    std::fprintf(stderr, "%zu cycles in %.2f s (%.1fx real time)%s; wrote %s/data.csv, metrics.json%s\n", rec.samples.size(), wall_s,
+                 sc.duration_s / wall_s, rec.lost > 0 ? "" : ", none lost", dir.c_str(), plotted ? ", outputs.png, inputs.png" : "");
+  }
+  if (rec.lost > 0) {
+    std::fprintf(stderr, "rotorlab experiment: the recorder missed %llu of %llu cycles (data.csv has gaps; metrics.json says lost_samples)\n",
+                 static_cast<unsigned long long>(rec.lost), static_cast<unsigned long long>(published));
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace rotorlab::tools
