@@ -241,6 +241,25 @@ std::string Metrics(const config::Scenario& sc, const Record& rec, const plants:
     w.EndObject().EndObject();
   }
   w.EndArray();
+  // Each scheduled push: the largest |r − y| of every axis until the next push (at most 5 s).
+  std::vector<double> push_times;
+  for (const auto& d : sc.disturbances) push_times.push_back(d.t_s);
+  std::sort(push_times.begin(), push_times.end());
+  w.Key("disturbances").BeginArray();
+  for (const auto& d : sc.disturbances) {
+    const auto next = std::upper_bound(push_times.begin(), push_times.end(), d.t_s);
+    const double until = std::min(d.t_s + 5.0, next == push_times.end() ? d.t_s + 5.0 : *next);
+    const size_t begin = index_at(d.t_s), end = index_at(until);
+    w.BeginObject().Key("t_s").Number(d.t_s).Key("channel").String(d.channel).Key("value").Number(d.value).Key("until_s").Number(until);
+    w.Key("peak_error").BeginObject();
+    for (size_t i = 0; i < n_y; ++i) {
+      double peak = 0.0;
+      for (size_t k = begin; k < end; ++k) peak = std::max(peak, std::abs(c.r[i][k] - c.y_true[i][k]));
+      w.Key(plant.output_names()[i]).Number(peak);
+    }
+    w.EndObject().EndObject();
+  }
+  w.EndArray();
   w.Key("inputs").BeginObject();
   for (size_t j = 0; j < c.u.size() && n >= 2; ++j) {
     double peak = 0, final_sum = 0;
