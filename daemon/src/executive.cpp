@@ -23,16 +23,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
     throw config::PlantSettingError(config_, e);
   }
   config::CheckAgainstPlant(config_, plant_->num_states(), plant_->output_names(), plant_->disturbance_names());
-  rig_.rig_name = config_.rig.name;
-  rig_.plant = config_.rig.plant;
-  rig_.n_y = static_cast<uint32_t>(plant_->num_outputs());
-  rig_.n_r = static_cast<uint32_t>(plant_->num_outputs());
-  rig_.n_u = static_cast<uint32_t>(plant_->num_inputs());
-  rig_.period_s = 1.0 / config_.executive.rate_hz;
-  for (size_t i = 0; i < plant_->num_inputs(); ++i) {
-    rig_.u_min.push_back(plant_->input_min(i));
-    rig_.u_max.push_back(plant_->input_max(i));
-  }
+  rig_ = RigShapeOf(config_, *plant_);
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);
   std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros

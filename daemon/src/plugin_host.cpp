@@ -49,6 +49,20 @@ std::atomic<uint64_t> g_copies{0};
 
 }  // namespace
 
+RigShape RigShapeOf(const config::Deployment& deployment, const plants::Plant& plant) {
+  RigShape rig;
+  rig.rig_name = deployment.rig.name;
+  rig.plant = deployment.rig.plant;
+  rig.n_y = rig.n_r = static_cast<uint32_t>(plant.num_outputs());
+  rig.n_u = static_cast<uint32_t>(plant.num_inputs());
+  rig.period_s = 1.0 / deployment.executive.rate_hz;
+  for (size_t i = 0; i < plant.num_inputs(); ++i) {
+    rig.u_min.push_back(plant.input_min(i));
+    rig.u_max.push_back(plant.input_max(i));
+  }
+  return rig;
+}
+
 std::string DefaultPluginDir() {
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);

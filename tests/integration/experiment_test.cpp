@@ -114,3 +114,22 @@ TEST(Experiment, BadScenarioIsRefusedBeforeAnythingStarts) {
   EXPECT_EQ(run2.WaitFor(30.0), 2);
   EXPECT_NE(run2.Stderr().find("noise.mean"), std::string::npos) << run2.Stderr();
 }
+
+// Every shipped scenario (experiments/) loads, derives its deployment and configures its
+// controllers: they cannot rot unnoticed, though CI does not run them all (docs/results.md).
+TEST(Experiment, ShippedScenariosPassTheCheck) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("experiment-check");
+  size_t checked = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(ROTORLAB_SOURCE_DIR) + "/experiments")) {
+    if (entry.path().extension() != ".toml") continue;
+    rotorlab::ChildProcess check({kBin + "/rotorlab", "experiment", entry.path().string(), "--out", dir, "--check"}, dir + "/out.txt", dir + "/err.txt");
+    EXPECT_EQ(check.WaitFor(30.0), 0) << entry.path() << ": " << check.Stderr();
+    ++checked;
+  }
+  EXPECT_GE(checked, 10U);
+  // A parameter the plugin refuses is found by the check too.
+  const std::string bad = WriteScenario(dir, "duration_s = 1\ncontroller = \"lqg\"\n[controller.params]\nq = [1.0, 2.0]\n");
+  rotorlab::ChildProcess check({kBin + "/rotorlab", "experiment", bad, "--out", dir, "--check"}, dir + "/out.txt", dir + "/err.txt");
+  EXPECT_EQ(check.WaitFor(30.0), 2);
+  EXPECT_NE(check.Stderr().find("parameter 'q'"), std::string::npos) << check.Stderr();
+}

@@ -52,6 +52,7 @@ struct ExperimentOptions {
   std::string out_dir;
   bool plots = true;
   bool quiet = false;
+  bool check = false;  ///< validate the scenario, derive the deployment, configure its controllers; run nothing
 };
 int RunExperiment(const ExperimentOptions& options);
 

@@ -26,16 +26,7 @@ int RunDesign(const std::string& config_path, const std::string& controller, con
   } catch (const SettingError& e) {
     throw config::PlantSettingError(d, e);
   }
-  daemon::RigShape rig;
-  rig.rig_name = d.rig.name;
-  rig.plant = d.rig.plant;
-  rig.n_y = rig.n_r = static_cast<uint32_t>(plant->num_outputs());
-  rig.n_u = static_cast<uint32_t>(plant->num_inputs());
-  rig.period_s = 1.0 / d.executive.rate_hz;
-  for (size_t i = 0; i < plant->num_inputs(); ++i) {
-    rig.u_min.push_back(plant->input_min(i));
-    rig.u_max.push_back(plant->input_max(i));
-  }
+  const daemon::RigShape rig = daemon::RigShapeOf(d, *plant);
   daemon::PluginLoader loader(d.executive.plugin_dir.empty() ? daemon::DefaultPluginDir() : d.executive.plugin_dir);
   const daemon::ControllerInstance instance(loader.Load(c->plugin), rig, *c);
   const std::string report = instance.Describe(what);

@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
   exp->add_option("--out", experiment.out_dir, "output directory (created)")->required();
   exp->add_flag("--no-plots", no_plots, "skip the PNG plots");
   exp->add_flag("-q,--quiet", experiment.quiet, "no progress bar");
+  exp->add_flag("--check", experiment.check, "validate the scenario and configure its controllers; start nothing");
 
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;

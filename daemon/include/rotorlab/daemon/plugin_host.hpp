@@ -17,6 +17,7 @@
 
 #include "rotorlab/common/setting.hpp"
 #include "rotorlab/config/deployment.hpp"
+#include "rotorlab/plants/plant.hpp"
 #include "rotorlab/plugin_api.h"
 
 namespace rotorlab::daemon {
@@ -28,6 +29,10 @@ struct RigShape {
   double period_s = 0.001;
   std::vector<double> u_min, u_max;
 };
+
+/// The rig as the deployment's plant defines it (outputs, references and inputs, their limits,
+/// the executive's period). Not realtime-safe.
+RigShape RigShapeOf(const config::Deployment& deployment, const plants::Plant& plant);
 
 /// A loaded shared object (dlclose on destruction, off the RT thread).
 class PluginLibrary {
