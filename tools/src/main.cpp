@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
   design->add_option("--controller", design_controller, "a [controllers.NAME] of the deployment")->required();
   design->add_flag("--json", design_json, "print only the JSON report");
   design->add_option("--report", design_what, "which report (default: design)");
+  bool design_surface = false;
+  design->add_flag("--surface", design_surface, "the normalized control surface (fuzzy controllers): --report surface");
 
   // Experiments: the whole stack in lockstep, started and stopped by this process.
   rotorlab::tools::ExperimentOptions experiment;
@@ -152,7 +154,7 @@ int main(int argc, char** argv) {
       experiment.plots = !no_plots;
       return rotorlab::tools::RunExperiment(experiment);
     }
-    if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_what, design_json);
+    if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_surface ? "surface" : design_what, design_json);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
     if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
     if (plant_trim->parsed()) return rotorlab::tools::RunPlantTrim(plant, trim_elevation, trim_altitude);
