@@ -34,6 +34,7 @@ bench: build
 	bench/swap.sh $(BUILD) 5000
 	$(BUILD)/bench/bench_plugin_update
 	bench/lqg_synthesis.sh $(BUILD)
+	bench/type_reduction.sh $(BUILD)
 
 # The thesis experiments (experiments/*.toml) on the whole stack in lockstep; results, metrics and
 # plots in $(BUILD)/experiments/NAME (docs/experiments.md, docs/results.md).

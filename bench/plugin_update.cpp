@@ -1,8 +1,9 @@
-// Update time of each controller law (issue 6) and the LQG's synthesis time. The synthesis is
+// Update time of each controller law (issues 6, 7) and the LQG's synthesis time. The synthesis is
 // held against Octave's control package doing the same lqr + lqe in the same run
 // (bench/lqg_synthesis.sh prints the ratio); update times are per 1 ms control period.
 #include <benchmark/benchmark.h>
 
+#include "flc_law.hpp"
 #include "lqg_law.hpp"
 #include "trms_pid_law.hpp"
 
@@ -38,6 +39,19 @@ void LqgUpdate(benchmark::State& state) {
   }
 }
 
+// Per 10 ms period (the FLCs run at 100 Hz); type 1 or interval type 2 with EKM.
+void FlcUpdate(benchmark::State& state) {
+  rotorlab::plugins::FlcConfig c;
+  c.type2 = state.range(0) == 2;
+  rotorlab::plugins::FlcLaw law(c);
+  law.Activate({0.2, 0.3}, {0.2, 0.3}, {0.69, 0.0});
+  double t = 0;
+  for (auto _ : state) {
+    t += 1e-2;
+    benchmark::DoNotOptimize(law.Update({0.2 + 0.1 * std::sin(t), 0.3 + 0.05 * std::cos(t)}, {0.2, 0.3}, 1e-2));
+  }
+}
+
 void LqgSynthesis(benchmark::State& state) {
   const auto c = Thesis(false);
   const auto model = rotorlab::plugins::MakeLqgModel(c);
@@ -48,5 +62,6 @@ void LqgSynthesis(benchmark::State& state) {
 
 BENCHMARK(TrmsPidUpdate);
 BENCHMARK(LqgUpdate)->Arg(0)->Arg(1)->ArgName("integral");
+BENCHMARK(FlcUpdate)->Arg(1)->Arg(2)->ArgName("type");
 BENCHMARK(LqgSynthesis)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

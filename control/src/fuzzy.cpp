@@ -219,7 +219,7 @@ IntervalType2Flc::IntervalType2Flc(const FuzzyPartition& partition, const FuzzyR
   }
 }
 
-IntervalType2Flc::Output IntervalType2Flc::Evaluate(double e, double de) const noexcept {
+void IntervalType2Flc::Fire(double e, double de, std::array<double, kFuzzyRules>& lower, std::array<double, kFuzzyRules>& upper) const noexcept {
   e = Clip(e);
   de = Clip(de);
   std::array<double, kFuzzyTerms> up_e{}, up_de{}, lo_e{}, lo_de{};
@@ -229,11 +229,15 @@ IntervalType2Flc::Output IntervalType2Flc::Evaluate(double e, double de) const n
     lo_e[t] = Triangle(e, partition_.centers[t], lower_half_width_);
     lo_de[t] = Triangle(de, partition_.centers[t], lower_half_width_);
   }
-  std::array<double, kFuzzyRules> lower{}, upper{};
   for (size_t q = 0; q < kFuzzyRules; ++q) {
     upper[q] = std::min(up_e[rule_e_[q]], up_de[rule_de_[q]]);
     lower[q] = std::min(lo_e[rule_e_[q]], lo_de[rule_de_[q]]);
   }
+}
+
+IntervalType2Flc::Output IntervalType2Flc::Evaluate(double e, double de) const noexcept {
+  std::array<double, kFuzzyRules> lower{}, upper{};
+  Fire(e, de, lower, upper);
   Output out;
   out.interval = reduction_ == TypeReduction::kKarnikMendel ? KarnikMendel(y_sorted_, lower, upper) : EnhancedKarnikMendel(y_sorted_, lower, upper);
   out.y = 0.5 * (out.interval.left + out.interval.right);

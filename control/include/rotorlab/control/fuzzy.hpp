@@ -77,6 +77,9 @@ class IntervalType2Flc {
   IntervalType2Flc(const FuzzyPartition& partition, const FuzzyRuleTable& rules, double footprint, TypeReduction reduction);
   /// Realtime-safe.
   [[nodiscard]] Output Evaluate(double e, double de) const noexcept;
+  /// The firing intervals of every rule for normalized e, ė (clipped), in consequents() order.
+  /// Realtime-safe.
+  void Fire(double e, double de, std::array<double, kFuzzyRules>& lower, std::array<double, kFuzzyRules>& upper) const noexcept;
   /// The crisp consequents, sorted (the T1 output sets' centroids on [−1, 1]).
   [[nodiscard]] const std::array<double, kFuzzyRules>& consequents() const noexcept { return y_sorted_; }
 
