@@ -27,7 +27,7 @@ for axis, v in m["axes"].items():
     print(f"   {axis:6s} rise {v['rise_s']:7.3f} s  settle {v['settling_s']:7.3f} s  overshoot {100*v['overshoot']:6.1f} %  "
           f"sse {v['sse']:.4f}  iae {v['iae']:.3f}  peak_u {v['peak_u']:.3f}")
 for name, v in m["inputs"].items():
-    print(f"   u_{name:5s} initial {v['initial']:8.3f}  final {v['final']:8.3f}  peak {v['peak']:8.3f}")
+    print(f"   u_{name:5s} initial {v['initial']:8.3f}  final {v['final']:8.3f}  peak {v['peak']:8.3f}  variation {v['variation']:9.3f}")
 print(f"   {m['cycles']} cycles in {m['wall_s']:.1f} s, {m['lost_samples']} lost")
 PY
 done

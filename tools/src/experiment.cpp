@@ -269,7 +269,9 @@ std::string Metrics(const config::Scenario& sc, const Record& rec, const plants:
     for (size_t k = n - tail; k < n; ++k) final_sum += c.u[j][k];
     w.Key(plant.input_names()[j]).BeginObject();
     w.Key("initial").Number(c.u[j].front()).Key("final").Number(final_sum / static_cast<double>(tail)).Key("peak").Number(peak);
-    w.Key("effort").Number(control::SquareIntegral(c.t, c.u[j])).EndObject();
+    double variation = 0.0;  // Σ|Δu|: how busy the actuator is (noise through a derivative shows here)
+    for (size_t k = 1; k < n; ++k) variation += std::abs(c.u[j][k] - c.u[j][k - 1]);
+    w.Key("effort").Number(control::SquareIntegral(c.t, c.u[j])).Key("variation").Number(variation).EndObject();
   }
   w.EndObject();
   // When the active controller changed (scheduled swaps, rollbacks).
