@@ -196,9 +196,16 @@ HinfDesign DesignMixedSensitivity(const GeneralizedPlant& p, double factor, doub
 }
 
 MatrixXd DcGain(const StateSpace& g) {
+  // Slow modes (the W_S pole at ω_B e_ss ≈ 2.5e-5 rad/s next to 50 rad/s) make A badly scaled, not
+  // singular: judge the solve by its residual rather than by a pivot threshold.
   Eigen::FullPivLU<MatrixXd> lu(g.A);
-  if (!lu.isInvertible()) throw std::invalid_argument("DC gain: A is singular (a pure integrator)");
-  return g.D - g.C * lu.solve(g.B);
+  lu.setThreshold(1e-300);
+  const MatrixXd x = lu.solve(g.B);
+  const double residual = (g.A * x - g.B).norm(), scale = g.A.norm() * x.norm() + g.B.norm();
+  if (lu.rank() < g.A.rows() || !x.allFinite() || residual > 1e-8 * scale) {
+    throw std::invalid_argument("DC gain: A is singular (a pure integrator)");
+  }
+  return g.D - g.C * x;
 }
 
 }  // namespace rotorlab::control

@@ -8,7 +8,7 @@
 
 #include "flc_law.hpp"
 #include "rotorlab/common/json.hpp"
-#include "rotorlab/trms_controller.hpp"
+#include "rotorlab/two_axis_controller.hpp"
 
 #ifndef ROTORLAB_FLC_TYPE2
 #error "ROTORLAB_FLC_TYPE2 must be 0 or 1"
@@ -57,9 +57,9 @@ struct LawBlock final : rotorlab::plugin::ParamBlock {
   FlcLaw law;
 };
 
-class FlcPlugin final : public rotorlab::plugin::TrmsController<FlcLaw> {
+class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw> {
  public:
-  using TrmsController::TrmsController;
+  using TwoAxisController::TwoAxisController;
 
   void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
   std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }

@@ -6,6 +6,7 @@
 
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/control/integrators.hpp"
+#include "rotorlab/control/json_matrix.hpp"
 #include "rotorlab/control/riccati.hpp"
 #include "rotorlab/plants/linearize.hpp"
 
@@ -118,10 +119,7 @@ LqgDesign LqgDesign::Synthesize(const LqgConfig& c, const plants::Plant& model) 
 
 std::string LqgDesign::Json() const {
   json::Writer w;
-  auto matrix = [&w](const char* key, const Eigen::MatrixXd& m) {
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rm = m;
-    w.Key(key).Matrix(std::span<const double>(rm.data(), static_cast<size_t>(rm.size())), static_cast<size_t>(rm.rows()), static_cast<size_t>(rm.cols()));
-  };
+  auto matrix = [&w](const char* key, const Eigen::MatrixXd& m) { control::WriteMatrix(w.Key(key), m); };
   w.BeginObject();
   matrix("A", A);
   matrix("B", B);

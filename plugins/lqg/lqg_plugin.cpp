@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "lqg_law.hpp"
-#include "rotorlab/trms_controller.hpp"
+#include "rotorlab/two_axis_controller.hpp"
 
 namespace {
 
@@ -32,9 +32,9 @@ struct LawBlock final : rotorlab::plugin::ParamBlock {
   LqgLaw law;
 };
 
-class LqgPlugin final : public rotorlab::plugin::TrmsController<LqgLaw> {
+class LqgPlugin final : public rotorlab::plugin::TwoAxisController<LqgLaw> {
  public:
-  using TrmsController::TrmsController;
+  using TwoAxisController::TwoAxisController;
 
   void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
   std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }

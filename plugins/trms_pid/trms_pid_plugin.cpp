@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "rotorlab/common/json.hpp"
-#include "rotorlab/trms_controller.hpp"
+#include "rotorlab/two_axis_controller.hpp"
 #include "trms_pid_law.hpp"
 
 namespace {
@@ -60,9 +60,9 @@ struct LawBlock final : rotorlab::plugin::ParamBlock {
   rotorlab::plugins::TrmsPidLaw law;
 };
 
-class TrmsPidPlugin final : public rotorlab::plugin::TrmsController<rotorlab::plugins::TrmsPidLaw> {
+class TrmsPidPlugin final : public rotorlab::plugin::TwoAxisController<rotorlab::plugins::TrmsPidLaw> {
  public:
-  using TrmsController::TrmsController;
+  using TwoAxisController::TwoAxisController;
 
   void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
 

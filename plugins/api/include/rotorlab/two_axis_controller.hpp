@@ -1,7 +1,8 @@
 #pragma once
-// The plugin shell every TRMS controller law shares: y = [az, el], r = [az*, el*], u = [main, tail],
-// with a law offering Activate(y, r, u_last) and Update(y, r, dt) → u on std::arrays of 2
-// (TrmsPidLaw, LqgLaw). The derived plugin builds law_ in Configure and may offer live parameters.
+// The plugin shell of every two-output, two-input controller law: the TRMS (y = [az, el],
+// u = [main, tail]: TrmsPidLaw, LqgLaw, FlcLaw) and the CE-150 (y = [el, az], u = [main, tail]:
+// LmnLaw). The law offers Activate(y, r, u_last) and Update(y, r, dt) → u on std::arrays of 2. The
+// derived plugin builds law_ in Configure and may offer live parameters.
 // Realtime-safe: Activate and Update, as far as the law's are.
 
 #include <array>
@@ -13,7 +14,7 @@
 namespace rotorlab::plugin {
 
 template <typename Law>
-class TrmsController : public Controller {
+class TwoAxisController : public Controller {
  public:
   using Controller::Controller;
 
