@@ -11,7 +11,7 @@ rotorlab_target_defaults(rotorlab-bench-pingpong)
 set_target_properties(rotorlab-bench-pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 
 add_executable(bench_plugin_update plugin_update.cpp)
-target_link_libraries(bench_plugin_update PRIVATE rotorlab_lqg_law rotorlab_trms_pid_law rotorlab_flc_law benchmark::benchmark)
+target_link_libraries(bench_plugin_update PRIVATE rotorlab_lqg_law rotorlab_trms_pid_law rotorlab_flc_law rotorlab_lmn_law benchmark::benchmark)
 rotorlab_target_defaults(bench_plugin_update)
 set_target_properties(bench_plugin_update PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "flc_law.hpp"
+#include "lmn_law.hpp"
 #include "lqg_law.hpp"
 #include "trms_pid_law.hpp"
 
@@ -52,6 +53,24 @@ void FlcUpdate(benchmark::State& state) {
   }
 }
 
+// Per 10 ms period: the three local H∞ controllers (12 states each) and their blending.
+void LmnUpdate(benchmark::State& state) {
+  rotorlab::plugins::LmnLaw law(rotorlab::plugins::LmnConfig::Thesis());
+  law.Activate({0.5, 0.0}, {0.5, 0.0}, {0.52, 0.41});
+  double t = 0;
+  for (auto _ : state) {
+    t += 1e-2;
+    benchmark::DoNotOptimize(law.Update({0.5 + 0.3 * std::sin(0.1 * t), 0.01 * std::cos(t)}, {0.5, 0.0}, 1e-2));
+  }
+}
+
+// The whole configure-time synthesis of the three local designs (trim, linearization, γ bisection
+// through SB10FD, AB13DD, ZOH, the anti-windup DARE).
+void LmnSynthesis(benchmark::State& state) {
+  const auto c = rotorlab::plugins::LmnConfig::Thesis();
+  for (auto _ : state) benchmark::DoNotOptimize(rotorlab::plugins::LmnDesign::Synthesize(c));
+}
+
 void LqgSynthesis(benchmark::State& state) {
   const auto c = Thesis(false);
   const auto model = rotorlab::plugins::MakeLqgModel(c);
@@ -63,5 +82,7 @@ void LqgSynthesis(benchmark::State& state) {
 BENCHMARK(TrmsPidUpdate);
 BENCHMARK(LqgUpdate)->Arg(0)->Arg(1)->ArgName("integral");
 BENCHMARK(FlcUpdate)->Arg(1)->Arg(2)->ArgName("type");
+BENCHMARK(LmnUpdate);
+BENCHMARK(LmnSynthesis)->Unit(benchmark::kMillisecond);
 BENCHMARK(LqgSynthesis)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

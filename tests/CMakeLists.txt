@@ -23,7 +23,7 @@ function(rotorlab_integration_test name)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED roudi)
   endif()
   add_dependencies(${name} rotorlabd rotorlab-sim rotorlab rotorlab_plugin_trms_pid rotorlab_plugin_pid_c rotorlab_plugin_lqg rotorlab_plugin_quad_pid
-    rotorlab_plugin_flc_t1 rotorlab_plugin_flc_it2)
+    rotorlab_plugin_flc_t1 rotorlab_plugin_flc_it2 rotorlab_plugin_lmn_hinf)
 endfunction()
 
 rotorlab_integration_test(integration_walking_skeleton SOURCES integration/walking_skeleton_test.cpp DEPS rotorlab::ipc rotorlab::config)
@@ -77,3 +77,4 @@ rotorlab_integration_test(integration_lqg_stack SOURCES integration/lqg_stack_te
 rotorlab_integration_test(integration_quad_stack SOURCES integration/quad_stack_test.cpp)
 rotorlab_integration_test(integration_experiment SOURCES integration/experiment_test.cpp)
 rotorlab_integration_test(integration_flc_stack SOURCES integration/flc_stack_test.cpp)
+rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_test.cpp)
