@@ -49,8 +49,8 @@ TEST(Lmn, GammaOptAndCertificationMatchTheSpec) {
 
 // On the nonlinear plant the ψ step reaches its reference on average, but rings: the H∞ design
 // cancels the CE-150's lightly damped pendulum mode (−0.00022 ± 0.0146j, a 429 s period) with
-// controller zeros, so it stays a closed-loop pole, and anything the cancellation does not cover
-// (the nonlinearity, sampling) excites it (docs/results.md). Asserted: bounded, right on average.
+// controller zeros, so it stays a closed-loop pole, and the input saturation that a 0.1 rad step
+// causes (and the nonlinearity) excite it (docs/results.md). Asserted: bounded, right on average.
 TEST(Lmn, StepNearAnOperatingPointOnTheNonlinearPlant) {
   const LmnConfig c = LmnConfig::Thesis();
   LmnLaw law(c);
