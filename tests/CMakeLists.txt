@@ -78,3 +78,4 @@ rotorlab_integration_test(integration_quad_stack SOURCES integration/quad_stack_
 rotorlab_integration_test(integration_experiment SOURCES integration/experiment_test.cpp)
 rotorlab_integration_test(integration_flc_stack SOURCES integration/flc_stack_test.cpp)
 rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_test.cpp)
+rotorlab_integration_test(integration_service SOURCES integration/service_test.cpp)

@@ -11,6 +11,7 @@
 
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/common/time.hpp"
+#include "rotorlab/daemon/service.hpp"
 #include "rotorlab/plants/plant_factory.hpp"
 #include "rotorlab/rt/periodic_timer.hpp"
 
@@ -110,6 +111,13 @@ uint32_t Executive::AssignSlot(const std::string& name) {
   return slot;
 }
 
+std::string Executive::ServiceStatus() const {
+  const auto safety = static_cast<Safety>(stats_.safety.load());
+  std::string line = "rig '" + config_.rig.name + "': controller '" + active_controller() + "', cycle " + std::to_string(stats_.cycle.load()) + ", ";
+  line += safety == Safety::kOk ? "running" : std::string(SafetyName(safety)) + " (safe output)";
+  return line;
+}
+
 std::string Executive::active_controller() const { return names_[active_slot_.load(std::memory_order_acquire)].data(); }
 
 int Executive::Run() {
@@ -127,10 +135,35 @@ int Executive::Run() {
   std::thread telemetry_thread([this] { TelemetryThreadMain(); });
   std::thread command_thread([this] { CommandThreadMain(); });
 
+  // This thread is the supervisor (docs/daemon.md): READY=1 after the first good cycle, a STATUS
+  // line every second, and watchdog pings only while the RT loop advances, so that systemd's
+  // WatchdogSec restarts a daemon whose RT loop is stuck.
+  ServiceNotifier notifier;
+  const auto ping_period = std::chrono::microseconds(notifier.watchdog_usec() / 2);
+  auto next_ping = std::chrono::steady_clock::now(), next_status = next_ping;
+  uint64_t pinged_cycle = 0;
+  notifier.Status("rig '" + config_.rig.name + "': waiting for the first good cycle");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.duration_s);
   while (!TerminationRequested() && !stop_requested_.load() && !(options_.duration_s > 0 && std::chrono::steady_clock::now() >= deadline)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const auto now = std::chrono::steady_clock::now();
+    const uint64_t cycle = stats_.cycle.load();
+    const auto safety = static_cast<Safety>(stats_.safety.load());
+    if (!notifier.ready_sent() && cycle > 0 && safety == Safety::kOk) {
+      notifier.Ready(ServiceStatus());
+      spdlog::info("cycle {}: first good cycle, ready", cycle);
+    }
+    if (notifier.watchdog_usec() > 0 && now >= next_ping) {
+      if (cycle != pinged_cycle) notifier.Watchdog();
+      pinged_cycle = cycle;
+      next_ping = now + ping_period;
+    }
+    if (now >= next_status) {
+      notifier.Status(ServiceStatus());
+      next_status = now + std::chrono::seconds(1);
+    }
   }
+  notifier.Stopping("rig '" + config_.rig.name + "': stopping, safe output applied");
   if (TerminationRequested()) spdlog::info("signal {} received: driving the rig to its safe output", TerminationSignal().load());
   if (stop_requested_.load()) spdlog::info("stop command: driving the rig to its safe output");
   stop_.store(true);

@@ -22,7 +22,7 @@
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/config/scenario.hpp"
 #include "rotorlab/control/step_metrics.hpp"
-#include "rotorlab/daemon/plugin_host.hpp"
+#include "rotorlab/daemon/check.hpp"
 #include "rotorlab/ipc/dds.hpp"
 #include "rotorlab/plants/plant_factory.hpp"
 
@@ -318,18 +318,15 @@ int RunExperiment(const ExperimentOptions& options) {
   if (options.check) {
     // Configure every controller the scenario runs, as rotorlabd will: bad [controller.params]
     // are found here rather than in the daemon's log.
-    const daemon::RigShape rig = daemon::RigShapeOf(d, *plant);
-    daemon::PluginLoader loader(d.executive.plugin_dir.empty() ? daemon::DefaultPluginDir() : d.executive.plugin_dir);
     std::vector<std::string> used{d.rig.controller};
     for (const auto& w : sc.swaps) used.push_back(w.controller);
-    for (const auto& name : used) {
-      const config::ControllerConfig* c = d.FindController(name);
-      try {
-        const daemon::ControllerInstance instance(loader.Load(c->plugin), rig, *c);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "rotorlab experiment: controller '%s' refused its configuration: %s\n", name.c_str(), e.what());
-        return 2;
-      }
+    try {
+      (void)daemon::CheckDeployment(d, used);
+    } catch (const config::ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rotorlab experiment: %s\n", e.what());
+      return 2;
     }
     std::printf("%s: ok (%zu controller%s configured; derived deployment in %s)\n", sc.path.c_str(), used.size(), used.size() == 1 ? "" : "s",
                 deployment_path.c_str());

@@ -4,6 +4,7 @@
 // tests. Not realtime-safe.
 
 #include <fcntl.h>
+#include <stdlib.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,10 +23,13 @@ namespace rotorlab {
 /// reaps a child that is still running, so that none outlives its owner.
 class ChildProcess {
  public:
-  ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path)
+  /// `env`: NAME=value entries added to the child's environment.
+  ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
+               const std::vector<std::string>& env = {})
       : stdout_path_(stdout_path), stderr_path_(stderr_path) {
     pid_ = fork();
     if (pid_ == 0) {
+      for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));  // the child's own copy of env
       const int out = open(stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       const int err = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(out, STDOUT_FILENO);

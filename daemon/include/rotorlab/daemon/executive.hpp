@@ -82,6 +82,9 @@ class Executive {
   /// Name of the active controller (non-RT; for tests and Status).
   [[nodiscard]] std::string active_controller() const;
 
+  /// The STATUS= line for systemd: rig, active controller, cycle, safety state (non-RT).
+  [[nodiscard]] std::string ServiceStatus() const;
+
   /// The RT thread's name (pthread_setname_np), at most 15 characters.
   static constexpr const char* kRtThreadName = "rotorlab-rt";
 

@@ -1,0 +1,38 @@
+#include "rotorlab/daemon/check.hpp"
+
+#include <stdexcept>
+
+#include "rotorlab/daemon/plugin_host.hpp"
+#include "rotorlab/plants/plant_factory.hpp"
+
+namespace rotorlab::daemon {
+
+std::vector<CheckedController> CheckDeployment(const config::Deployment& d, const std::vector<std::string>& controllers, const std::string& plugin_dir) {
+  std::unique_ptr<plants::Plant> plant;
+  try {
+    plant = plants::MakePlant(d.rig.plant, d.plant);
+  } catch (const SettingError& e) {
+    throw config::PlantSettingError(d, e);
+  }
+  config::CheckAgainstPlant(d, plant->num_states(), plant->output_names(), plant->disturbance_names());
+  const RigShape rig = RigShapeOf(d, *plant);
+  PluginLoader loader(!plugin_dir.empty() ? plugin_dir : !d.executive.plugin_dir.empty() ? d.executive.plugin_dir : DefaultPluginDir());
+  std::vector<std::string> names = controllers;
+  if (names.empty()) {
+    for (const auto& c : d.controllers) names.push_back(c.name);
+  }
+  std::vector<CheckedController> out;
+  for (const auto& name : names) {
+    const config::ControllerConfig* c = d.FindController(name);
+    if (c == nullptr) throw std::runtime_error("no controller '" + name + "' in " + d.path);
+    try {
+      const ControllerInstance instance(loader.Load(c->plugin), rig, *c);
+      out.push_back({name, c->plugin, instance.table().version});
+    } catch (const std::exception& e) {
+      throw std::runtime_error("controller '" + name + "' refused its configuration: " + e.what());
+    }
+  }
+  return out;
+}
+
+}  // namespace rotorlab::daemon
