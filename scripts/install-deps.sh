@@ -11,7 +11,7 @@ packages=(
   libslicot-dev liblapack-dev libblas-dev
   libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  procps python3
+  procps python3 systemd
   rt-tests stress-ng util-linux
   octave octave-control
   gnuplot-nox

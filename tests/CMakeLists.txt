@@ -79,3 +79,10 @@ rotorlab_integration_test(integration_experiment SOURCES integration/experiment_
 rotorlab_integration_test(integration_flc_stack SOURCES integration/flc_stack_test.cpp)
 rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_test.cpp)
 rotorlab_integration_test(integration_service SOURCES integration/service_test.cpp)
+
+# The systemd units of a staged install, verified by systemd-analyze (issue 8).
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE)
+  add_test(NAME service_units COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/verify_units.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(service_units PROPERTIES LABELS integration TIMEOUT 120)
+endif()
