@@ -261,6 +261,17 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     if (req.verb == "params_rollback") {
       if (history.size() < 2) return refused(CommandResult::kRefused, "'" + name + "' has no earlier parameters to roll back to");
       next = history[history.size() - 2];
+    } else if (req.replace_params) {
+      auto same = [](const std::vector<Setting>& a, const std::vector<Setting>& b) {
+        if (a.size() != b.size()) return false;
+        for (const auto& s : a) {
+          const auto it = std::find_if(b.begin(), b.end(), [&](const Setting& t) { return t.key == s.key; });
+          if (it == b.end() || it->value != s.value) return false;
+        }
+        return true;
+      };
+      if (same(*req.replace_params, history.back())) return {CommandResult::kOk, "parameters of '" + name + "' unchanged", 0, ""};
+      next = *req.replace_params;
     } else {
       std::vector<Setting> sets;
       try {
@@ -319,6 +330,31 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
   }
   return refused(CommandResult::kUnknownVerb,
                  "unknown verb \"" + req.verb + "\" (known: swap, shadow, reference, params, params_rollback, reset, stop, timing_reset)");
+}
+
+void Executive::ReloadParameters() {
+  config::Deployment fresh;
+  try {
+    fresh = config::LoadDeployment(config_.path);
+  } catch (const config::ConfigError& e) {
+    spdlog::error("SIGHUP: {} refused, parameters unchanged: {}", config_.path, e.what());
+    return;
+  }
+  for (const auto& c : fresh.controllers) {
+    const config::ControllerConfig* old = config_.FindController(c.name);
+    if (old == nullptr || old->plugin != c.plugin) {
+      spdlog::warn("SIGHUP: controller '{}' is new or has another plugin: that needs a restart", c.name);
+      continue;
+    }
+    CommandRequest req;
+    req.verb = "params";
+    req.target = c.name;
+    req.replace_params = c.params;
+    const CommandOutcome out = Submit(req);
+    if (out.result == CommandResult::kOk) spdlog::info("SIGHUP: {}", out.message);
+    else spdlog::error("SIGHUP: parameters of '{}' refused, the previous ones stay: {}", c.name, out.message);
+  }
+  spdlog::info("SIGHUP: controller parameters reloaded from {}; other changes to the file need a restart", config_.path);
 }
 
 void Executive::CommandThreadMain() {

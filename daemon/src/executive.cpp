@@ -1,6 +1,7 @@
 #include "rotorlab/daemon/executive.hpp"
 
 #include <pthread.h>
+#include <csignal>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -122,18 +123,26 @@ std::string Executive::active_controller() const { return names_[active_slot_.lo
 
 int Executive::Run() {
   start_ns_ = MonotonicNowNs();
+  // SIGINT, SIGTERM and SIGHUP go to this thread only: the workers start with them blocked, so no
+  // handler ever interrupts the RT thread's sleep or wait.
+  sigset_t handled, previous;
+  sigemptyset(&handled);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&handled, sig);
+  pthread_sigmask(SIG_BLOCK, &handled, &previous);
   std::thread rt_thread([this] { RtThreadMain(); });
   while (rt_setup_state_.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   spdlog::info("RT thread: {}", rt_summary_);
   if (rt_setup_state_.load() < 0) {
     for (const auto& refusal : rt_report_.Refusals(rt_request_)) spdlog::critical("real-time setup: {}", refusal);
     spdlog::critical("refusing to run without the real-time setup (rt.allow_non_rt = false in {})", config_.path);
+    pthread_sigmask(SIG_SETMASK, &previous, nullptr);
     rt_thread.join();
     return 3;
   }
   for (const auto& refusal : rt_report_.Refusals(rt_request_)) spdlog::warn("real-time setup: {} (allowed by rt.allow_non_rt)", refusal);
   std::thread telemetry_thread([this] { TelemetryThreadMain(); });
   std::thread command_thread([this] { CommandThreadMain(); });
+  pthread_sigmask(SIG_SETMASK, &previous, nullptr);
 
   // This thread is the supervisor (docs/daemon.md): READY=1 after the first good cycle, a STATUS
   // line every second, and watchdog pings only while the RT loop advances, so that systemd's
@@ -157,6 +166,10 @@ int Executive::Run() {
       if (cycle != pinged_cycle) notifier.Watchdog();
       pinged_cycle = cycle;
       next_ping = now + ping_period;
+    }
+    if (TakeHangup()) {
+      notifier.Status("rig '" + config_.rig.name + "': reloading controller parameters");
+      ReloadParameters();
     }
     if (now >= next_status) {
       notifier.Status(ServiceStatus());

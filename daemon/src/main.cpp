@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("rotorlabd"));
   spdlog::set_pattern("[%H:%M:%S.%e] [rotorlabd] [%^%l%$] %v");
   rotorlab::InstallTerminationHandler();
+  rotorlab::InstallHangupHandler();  // SIGHUP: reload controller parameters (docs/service.md)
   if (!check_path.empty()) {
     try {
       const auto d = rotorlab::config::LoadDeployment(check_path);

@@ -6,7 +6,10 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <chrono>
+#include <fstream>
 #include <string>
+#include <thread>
 
 #include "child_process.hpp"
 #include "notify_socket.hpp"
@@ -88,4 +91,47 @@ TEST(Service, CheckConfigConfiguresEveryControllerAndRunsNothing) {
   const auto [rc2, out2] = rotorlab::testing::RunCapture({kBin + "/rotorlabd", "--check-config", typo}, dir + "/t", 60.0);
   EXPECT_EQ(rc2, 2);
   EXPECT_NE(ChildProcess::ReadFile(dir + "/t.err").find("executive.rate_hz"), std::string::npos);
+}
+
+TEST(Service, SighupReloadsControllerParametersLive) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("sighup");
+  const std::string rig = "it-hup-" + std::to_string(getpid());
+  const std::string config = LockstepVariant(dir, rig);
+  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/d.out", dir + "/d.err");
+  ChildProcess sim({kBin + "/rotorlab-sim", "--config", config}, dir + "/s.out", dir + "/s.err");
+  auto params = [&]() {
+    return rotorlab::testing::RunCapture({kBin + "/rotorlab", "params", "pid", "-c", config, "--json"}, dir + "/p", 30.0);
+  };
+  const auto [rc0, before] = params();
+  ASSERT_EQ(rc0, 0) << ChildProcess::ReadFile(dir + "/p.err") << daemon.Stderr();
+  EXPECT_NE(before.find("\"kp_az\""), std::string::npos) << before;
+
+  // Edit the file as an operator would, then SIGHUP: the new gain is in effect, live.
+  std::string text = ChildProcess::ReadFile(config);
+  const auto at = text.find("kp_az = 1.5");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 11, "kp_az = 1.7");
+  std::ofstream(config) << text;
+  daemon.Signal(SIGHUP);
+  bool applied = false;
+  for (int i = 0; i < 50 && !applied; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    applied = daemon.Stderr().find("SIGHUP: parameters of 'pid' version 2 in effect") != std::string::npos;
+  }
+  EXPECT_TRUE(applied) << daemon.Stderr();
+  const auto [rc1, after] = params();
+  EXPECT_EQ(rc1, 0);
+  EXPECT_NE(after.find("1.7"), std::string::npos) << after;
+  EXPECT_TRUE(daemon.running()) << "a reload is not a restart";
+
+  // A file that no longer loads changes nothing.
+  std::ofstream(config) << "[rig]\nname = 'broken\n";
+  daemon.Signal(SIGHUP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_NE(daemon.Stderr().find("parameters unchanged"), std::string::npos) << daemon.Stderr();
+  EXPECT_TRUE(daemon.running());
+  daemon.Signal(SIGTERM);
+  EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
+  sim.Signal(SIGTERM);
+  (void)sim.WaitFor(5.0);
 }

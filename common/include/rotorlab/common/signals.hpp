@@ -1,5 +1,6 @@
 #pragma once
-// Process-wide termination request from SIGINT/SIGTERM, polled by loops. The handler only stores
+// Process-wide termination request from SIGINT/SIGTERM, and reload requests from SIGHUP, polled by
+// loops. The handler only stores
 // to a lock-free atomic (async-signal-safe). Install: not realtime-safe. Poll: realtime-safe.
 
 #include <atomic>
@@ -21,5 +22,20 @@ inline void InstallTerminationHandler() noexcept {
 }
 
 inline bool TerminationRequested() noexcept { return TerminationSignal().load(std::memory_order_relaxed) != 0; }
+
+/// SIGHUP (reload), counted by its handler; TakeHangup() consumes one request.
+inline std::atomic<int>& HangupCount() noexcept {
+  static std::atomic<int> count{0};
+  return count;
+}
+
+inline void InstallHangupHandler() noexcept {
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { HangupCount().fetch_add(1, std::memory_order_relaxed); };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGHUP, &sa, nullptr);
+}
+
+inline bool TakeHangup() noexcept { return HangupCount().exchange(0, std::memory_order_relaxed) != 0; }
 
 }  // namespace rotorlab

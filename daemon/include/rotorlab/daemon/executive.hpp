@@ -24,6 +24,7 @@
 #include <atomic>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -54,6 +55,8 @@ struct CommandRequest {
   std::vector<double> values;
   double ramp_s = 0.0;
   std::string text;    ///< params: "key=value" lines
+  /// params: the whole parameter set, replacing the current one (SIGHUP's reload) instead of text.
+  std::optional<std::vector<Setting>> replace_params;
 };
 
 struct CommandOutcome {
@@ -126,6 +129,10 @@ class Executive {
     uint64_t cycle;
     RtRequestMessage request;
   };
+
+  /// Non-RT (the supervisor, on SIGHUP): re-read the deployment and apply every controller's
+  /// changed [controllers.NAME.params] as a live parameter change; anything else needs a restart.
+  void ReloadParameters();
 
   void RtThreadMain();
   /// Construction. Turn config_.schedule into schedule_.
