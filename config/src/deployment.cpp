@@ -209,6 +209,11 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.telemetry.lossless = tel.Bool("lossless", false);
   tel.Finish();
 
+  Section log = top.Table("log");
+  d.log.level = log.String("level", "info", {"trace", "debug", "info", "warn", "error"});
+  d.log.target = log.String("target", "stderr", {"stderr", "journald"});
+  log.Finish();
+
   Section dds = top.Table("dds");
   d.dds.domain = dds.Integer("domain", 0, 0, 230);
   d.dds.loopback = dds.Bool("loopback", true);

@@ -4,6 +4,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "rotorlab/common/logging.hpp"
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/config/error.hpp"
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   CLI::App app{"rotorlabd - real-time control executive for rotorcraft lab rigs"};
   std::string config_path;
   rotorlab::daemon::ExecutiveOptions options;
-  std::string log_level = "info";
+  std::string log_level;  // empty: the deployment's [log] level
   std::string check_path;
   app.add_option("-c,--config", config_path, "deployment TOML file");
   app.add_option("--check-config", check_path, "validate this deployment (plant, every controller configured) and exit: 0 ok, 2 refused");
@@ -26,10 +27,8 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
 
-  spdlog::set_level(spdlog::level::from_str(log_level));
-  // Logs go to stderr (journald takes both); stdout carries only machine-readable output.
-  spdlog::set_default_logger(spdlog::stderr_color_mt("rotorlabd"));
-  spdlog::set_pattern("[%H:%M:%S.%e] [rotorlabd] [%^%l%$] %v");
+  // Logs go to stderr (or journald, from [log] target); stdout carries only machine-readable output.
+  rotorlab::logging::Configure("rotorlabd", {log_level.empty() ? "info" : log_level, "stderr"});
   rotorlab::InstallTerminationHandler();
   rotorlab::InstallHangupHandler();  // SIGHUP: reload controller parameters (docs/service.md)
   if (!check_path.empty()) {
@@ -54,7 +53,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    rotorlab::daemon::Executive executive(rotorlab::config::LoadDeployment(config_path), options);
+    auto deployment = rotorlab::config::LoadDeployment(config_path);
+    rotorlab::logging::Configure("rotorlabd", {log_level.empty() ? deployment.log.level : log_level, deployment.log.target});
+    rotorlab::daemon::Executive executive(std::move(deployment), options);
     return executive.Run();
   } catch (const rotorlab::config::ConfigError& e) {
     spdlog::critical("configuration refused: {}", e.what());

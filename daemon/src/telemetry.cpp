@@ -5,6 +5,7 @@
 #include <chrono>
 #include <thread>
 
+#include "rotorlab/common/logging.hpp"
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/daemon/executive.hpp"
 
@@ -26,6 +27,7 @@ void Executive::TelemetryThreadMain() {
   const auto status_period = std::chrono::duration<double, std::milli>(config_.telemetry.status_period_ms);
   auto next_status = std::chrono::steady_clock::now();
   Safety last_safety = Safety::kWaitingForSensor;
+  logging::RepeatLimiter transitions(5, std::chrono::seconds(10));
 
   auto publish_status = [&](const char* mode) {
     rotorlab_msg_Status st{};
@@ -70,9 +72,14 @@ void Executive::TelemetryThreadMain() {
     const bool rt_done = stop_.load() && !stats_.running.load();
     while (ring_.try_pop(rec)) {
       if (rec.safety != last_safety) {
-        // Transitions are logged here, never on the RT thread.
-        if (rec.safety == Safety::kOk) spdlog::info("cycle {}: sensor data fresh, controller active", rec.cycle);
-        else spdlog::warn("cycle {}: {} -> safe output", rec.cycle, SafetyName(rec.safety));
+        // Transitions are logged here, never on the RT thread; a flapping sensor (an intermittent
+        // fault) would otherwise fill the journal, so at most 5 per 10 s, the rest counted.
+        uint64_t suppressed = 0;
+        if (transitions.Allow("safety", &suppressed)) {
+          const std::string note = suppressed > 0 ? " (" + std::to_string(suppressed) + " more transitions not logged)" : "";
+          if (rec.safety == Safety::kOk) spdlog::info("cycle {}: sensor data fresh, controller active{}", rec.cycle, note);
+          else spdlog::warn("cycle {}: {} -> safe output{}", rec.cycle, SafetyName(rec.safety), note);
+        }
         last_safety = rec.safety;
       }
       if (!config_.telemetry.publish_state || rec.cycle % static_cast<uint64_t>(decimation) != 0) continue;

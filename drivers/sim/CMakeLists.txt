@@ -4,7 +4,7 @@ target_link_libraries(rotorlab_sim_core PUBLIC rotorlab::plants rotorlab::config
 rotorlab_target_defaults(rotorlab_sim_core)
 
 add_executable(rotorlab-sim main.cpp)
-target_link_libraries(rotorlab-sim PRIVATE rotorlab_sim_core rotorlab::ipc rotorlab::rt rotorlab::common CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(rotorlab-sim PRIVATE rotorlab_sim_core rotorlab::ipc rotorlab::rt rotorlab::common rotorlab::logging CLI11::CLI11 spdlog::spdlog)
 rotorlab_target_defaults(rotorlab-sim)
 install(TARGETS rotorlab-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

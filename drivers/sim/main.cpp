@@ -10,6 +10,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "rotorlab/common/logging.hpp"
+
 #include <cstdio>
 
 #include "rotorlab/common/json.hpp"
@@ -167,12 +169,12 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "write every sample period to this CSV file (docs/simulator.md)");
   CLI11_PARSE(app, argc, argv);
   // Logs go to stderr (journald takes both); stdout carries only machine-readable output.
-  spdlog::set_default_logger(spdlog::stderr_color_mt("rotorlab-sim"));
-  spdlog::set_pattern("[%H:%M:%S.%e] [rotorlab-sim] [%^%l%$] %v");
+  rotorlab::logging::Configure("rotorlab-sim", {});
   rotorlab::InstallTerminationHandler();
 
   try {
     const auto deployment = rotorlab::config::LoadDeployment(config_path);
+    rotorlab::logging::Configure("rotorlab-sim", {deployment.log.level, deployment.log.target});
     rotorlab::sim::Simulator sim(deployment, seed);
     rotorlab::sim::SimLog log(log_path, sim.plant());  // an empty path: no log
     const std::string& rig = deployment.rig.name;

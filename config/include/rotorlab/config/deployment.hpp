@@ -107,6 +107,11 @@ struct TelemetryConfig {
   bool lossless = false;
 };
 
+struct LogConfig {
+  std::string level = "info";     ///< trace | debug | info | warn | error (the command line's --log-level wins)
+  std::string target = "stderr";  ///< stderr (journald captures it under systemd) | journald (structured, directly)
+};
+
 struct DdsConfig {
   int domain = 0;
   bool loopback = true;  ///< interface lo, no multicast, peer 127.0.0.1
@@ -135,6 +140,7 @@ struct Deployment {
   PlantSettings plant;  ///< the [<rig.plant>] table: options, [.nominal] and [.scale]
   TelemetryConfig telemetry;
   DdsConfig dds;
+  LogConfig log;
   std::vector<ControllerConfig> controllers;
   std::vector<ScheduledAction> schedule;  ///< sorted by t_s (stable)
 
