@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(rotorlab VERSION 0.1.0 LANGUAGES C CXX Fortran)
+project(rotorlab VERSION 0.3.0 LANGUAGES C CXX Fortran)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -61,7 +61,31 @@ if(ROTORLAB_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-file(GLOB ROTORLAB_EXAMPLE_CONFIGS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.toml)
-install(FILES ${ROTORLAB_EXAMPLE_CONFIGS} DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/rotorlab)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} PATTERN "results" EXCLUDE)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# A Debian package (docs/service.md): `cpack -G DEB` in the build directory. Installed under /usr,
+# the example deployments under /etc/rotorlab; the maintainer scripts add the rotorlab user and
+# enable and start RouDi and the simulated demo rig.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME rotorlab)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "rotorlab developers <rotorlab@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Real-time control daemon for rotorcraft lab rigs (TRMS, CE-150, quadrotor)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_SET_DESTDIR ON)  # install with CMAKE_INSTALL_PREFIX=/usr into a DESTDIR: the units get /usr paths
+set(CPACK_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# Beyond the shared libraries dpkg-shlibdeps finds: RouDi, systemd, gnuplot for the plots.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "iceoryx, systemd, gnuplot-nox")
+# The example deployments are conffiles: an upgrade keeps a lab's edits.
+file(GLOB ROTORLAB_CONFFILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/config/*.toml)
+list(TRANSFORM ROTORLAB_CONFFILES PREPEND /etc/rotorlab/)
+list(JOIN ROTORLAB_CONFFILES "\n" ROTORLAB_CONFFILES_TEXT)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles "${ROTORLAB_CONFFILES_TEXT}\n")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_CURRENT_SOURCE_DIR}/packaging/postinst;${CMAKE_CURRENT_SOURCE_DIR}/packaging/prerm;${CMAKE_CURRENT_SOURCE_DIR}/packaging/postrm;${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+include(CPack)

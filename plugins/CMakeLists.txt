@@ -14,7 +14,9 @@ function(rotorlab_plugin name)
     CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_link_options(rotorlab_plugin_${name} PRIVATE -Wl,--no-undefined)
   rotorlab_target_defaults(rotorlab_plugin_${name})
-  install(TARGETS rotorlab_plugin_${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/rotorlab/plugins)
+  # A private directory, where rotorlabd looks for it (../lib/rotorlab/plugins from its binary),
+  # whatever the platform's multiarch libdir.
+  install(TARGETS rotorlab_plugin_${name} LIBRARY DESTINATION lib/rotorlab/plugins)
 endfunction()
 
 add_subdirectory(trms_pid)

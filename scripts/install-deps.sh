@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config gfortran git
+  build-essential cmake ninja-build pkg-config gfortran git dpkg-dev
   libeigen3-dev libspdlog-dev libfmt-dev libtomlplusplus-dev libcli11-dev
   iceoryx libiceoryx-posh-dev libiceoryx-hoofs-dev
   cyclonedds-dev cyclonedds-tools

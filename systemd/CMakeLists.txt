@@ -19,3 +19,15 @@ foreach(unit iox-roudi.service rotorlab-sim@.service rotorlabd@.service)
   ")
 endforeach()
 install(FILES rotorlab.sysusers.conf DESTINATION lib/sysusers.d RENAME rotorlab.conf)
+
+# The example deployments go where the units look for them: /etc/rotorlab for the prefix /usr
+# (the Debian package), <prefix>/etc/rotorlab otherwise; decided at install time like the units.
+file(GLOB example_configs ${PROJECT_SOURCE_DIR}/config/*.toml)
+install(CODE "
+  if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+    set(confdir \"/etc/rotorlab\")
+  else()
+    set(confdir \"\${CMAKE_INSTALL_PREFIX}/etc/rotorlab\")
+  endif()
+  file(INSTALL ${example_configs} DESTINATION \"\${confdir}\")  # file(INSTALL) adds DESTDIR itself
+")

@@ -86,3 +86,10 @@ if(SYSTEMD_ANALYZE)
   add_test(NAME service_units COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/verify_units.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(service_units PROPERTIES LABELS integration TIMEOUT 120)
 endif()
+
+# The Debian package (issue 8), built by CPack and checked without installing it.
+find_program(DPKG_DEB dpkg-deb)
+if(DPKG_DEB)
+  add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/package_deb.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 300)
+endif()
