@@ -9,7 +9,7 @@ packages=(
   iceoryx libiceoryx-posh-dev libiceoryx-hoofs-dev
   cyclonedds-dev cyclonedds-tools
   libslicot-dev liblapack-dev libblas-dev
-  libsystemd-dev
+  libsystemd-dev libcomedi-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   procps python3 systemd
   rt-tests stress-ng util-linux

@@ -3,7 +3,7 @@
 # `cmake --install BUILD --prefix P` gives units whose paths are under P (the tests verify such a
 # staged install with systemd-analyze).
 find_program(IOX_ROUDI iox-roudi REQUIRED)
-foreach(unit iox-roudi.service rotorlab-sim@.service rotorlabd@.service)
+foreach(unit iox-roudi.service rotorlab-sim@.service rotorlab-comedi@.service rotorlabd@.service)
   install(CODE "
     set(IOX_ROUDI \"${IOX_ROUDI}\")
     set(ROTORLAB_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
@@ -31,3 +31,4 @@ install(CODE "
   endif()
   file(INSTALL ${example_configs} DESTINATION \"\${confdir}\")  # file(INSTALL) adds DESTDIR itself
 ")
+install(FILES 60-rotorlab-comedi.rules DESTINATION lib/udev/rules.d)

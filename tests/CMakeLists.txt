@@ -22,7 +22,7 @@ function(rotorlab_integration_test name)
   if(NOT ARG_NO_ROUDI)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED roudi)
   endif()
-  add_dependencies(${name} rotorlabd rotorlab-sim rotorlab rotorlab_plugin_trms_pid rotorlab_plugin_pid_c rotorlab_plugin_lqg rotorlab_plugin_quad_pid
+  add_dependencies(${name} rotorlabd rotorlab-sim rotorlab-comedi rotorlab rotorlab_plugin_trms_pid rotorlab_plugin_pid_c rotorlab_plugin_lqg rotorlab_plugin_quad_pid
     rotorlab_plugin_flc_t1 rotorlab_plugin_flc_it2 rotorlab_plugin_lmn_hinf)
 endfunction()
 

@@ -110,6 +110,38 @@ ControllerConfig ReadController(Section& controllers, const std::string& name) {
   return c;
 }
 
+void ReadComedi(Section& top, Deployment& d) {
+  Section c = top.Table("comedi");
+  if (!c.present()) return;
+  d.comedi.present = true;
+  d.comedi.line = c.line();
+  d.comedi.device = c.String("device", "/dev/comedi0");
+  d.comedi.rate_hz = c.Number("rate_hz", 1000.0, 1.0, 20000.0, "Hz");
+  d.comedi.command_timeout_ms = c.Number("command_timeout_ms", 100.0, 1.0, 60000.0, "ms");
+  auto channel = [](Section& t, bool input) {
+    ComediChannelConfig ch;
+    ch.line = t.line();
+    ch.name = t.String("name", std::nullopt);
+    ch.kind = input ? t.String("kind", "analog", {"analog", "encoder"}) : "analog";
+    ch.subdevice = t.Integer("subdevice", std::nullopt, 0, 255);
+    ch.channel = t.Integer("channel", std::nullopt, 0, 1023);
+    ch.range = t.Integer("range", 0, 0, 255);
+    ch.aref = t.String("aref", "ground", {"ground", "common", "diff", "other"});
+    ch.scale = t.Number("scale", 1.0, -1e9, 1e9, "");
+    ch.offset = t.Number("offset", 0.0, -1e9, 1e9, "");
+    if (!input) {
+      ch.volts_min = t.Number("volts_min", -10.0, -1e3, 1e3, "V");
+      ch.volts_max = t.Number("volts_max", 10.0, -1e3, 1e3, "V");
+      if (ch.volts_min >= ch.volts_max) t.Fail("volts_max", "expected volts_min < volts_max");
+    }
+    t.Finish();
+    return ch;
+  };
+  for (Section& t : c.TableArray("inputs")) d.comedi.inputs.push_back(channel(t, true));
+  for (Section& t : c.TableArray("outputs")) d.comedi.outputs.push_back(channel(t, false));
+  c.Finish();
+}
+
 void ReadSchedule(Section& top, Deployment& d) {
   for (Section& t : top.TableArray("schedule")) {
     ScheduledAction a;
@@ -208,6 +240,8 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.telemetry.status_period_ms = tel.Number("status_period_ms", 500.0, 10.0, 60000.0, "ms");
   d.telemetry.lossless = tel.Bool("lossless", false);
   tel.Finish();
+
+  ReadComedi(top, d);
 
   Section log = top.Table("log");
   d.log.level = log.String("level", "info", {"trace", "debug", "info", "warn", "error"});

@@ -10,11 +10,10 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "rotorlab/common/logging.hpp"
-
 #include <cstdio>
 
 #include "rotorlab/common/json.hpp"
+#include "rotorlab/common/logging.hpp"
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/config/deployment.hpp"

@@ -73,7 +73,7 @@ TEST(Service, ReadyStatusWatchdogAndStopping) {
 TEST(Service, CheckConfigConfiguresEveryControllerAndRunsNothing) {
   const std::string dir = rotorlab::testing::MakeScratchDir("check-config");
   for (const char* shipped : {"trms-sim.toml", "trms-lqg.toml", "trms-ta-lqg.toml", "trms-t1.toml", "trms-it2.toml", "ce150-lmn.toml", "quad-pid.toml",
-                              "trms-lockstep.toml"}) {
+                              "trms-lockstep.toml", "trms-comedi.toml"}) {
     const auto [rc, out] =
         rotorlab::testing::RunCapture({kBin + "/rotorlabd", "--check-config", std::string(ROTORLAB_SOURCE_DIR) + "/config/" + shipped}, dir + "/c", 60.0);
     EXPECT_EQ(rc, 0) << shipped << ": " << ChildProcess::ReadFile(dir + "/c.err");
@@ -134,4 +134,17 @@ TEST(Service, SighupReloadsControllerParametersLive) {
   EXPECT_EQ(daemon.WaitFor(5.0), 0) << daemon.Stderr();
   sim.Signal(SIGTERM);
   (void)sim.WaitFor(5.0);
+}
+
+// The hardware driver without its card: a clear message, not a hang; and a deployment without a
+// [comedi] table is refused as a configuration error (the per-period logic is unit-tested on a
+// fake card in drivers/comedi/tests).
+TEST(Service, ComediDriverSaysWhatIsMissing) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("comedi");
+  ChildProcess nocard({kBin + "/rotorlab-comedi", "--config", std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-comedi.toml"}, dir + "/a.out", dir + "/a.err");
+  EXPECT_EQ(nocard.WaitFor(10.0), 1);
+  EXPECT_NE(nocard.Stderr().find("cannot open /dev/comedi0"), std::string::npos) << nocard.Stderr();
+  ChildProcess notable({kBin + "/rotorlab-comedi", "--config", std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml"}, dir + "/b.out", dir + "/b.err");
+  EXPECT_EQ(notable.WaitFor(10.0), 2);
+  EXPECT_NE(notable.Stderr().find("missing table [comedi]"), std::string::npos) << notable.Stderr();
 }

@@ -11,14 +11,14 @@ cmake --install "$build" --prefix "$stage/prefix" > "$stage/install.log"
 units="$stage/units"
 mkdir -p "$units"
 cp "$stage/prefix/lib/systemd/system/"*.service "$units/"
-for t in rotorlabd rotorlab-sim; do cp "$units/$t@.service" "$units/$t@trms-sim.service"; done
+for t in rotorlabd rotorlab-sim rotorlab-comedi; do cp "$units/$t@.service" "$units/$t@trms-sim.service"; done
 test -f "$stage/prefix/etc/rotorlab/trms-sim.toml"
 test -f "$stage/prefix/lib/sysusers.d/rotorlab.conf"
 test -x "$stage/prefix/bin/rotorlabd"
 ls "$stage/prefix/lib/rotorlab/plugins/"librotorlab_*.so > /dev/null
 cd "$units"
 set +e
-out=$(SYSTEMD_UNIT_PATH="$units:" systemd-analyze verify --man=no iox-roudi.service rotorlabd@trms-sim.service rotorlab-sim@trms-sim.service 2>&1)
+out=$(SYSTEMD_UNIT_PATH="$units:" systemd-analyze verify --man=no iox-roudi.service rotorlabd@trms-sim.service rotorlab-sim@trms-sim.service rotorlab-comedi@trms-sim.service 2>&1)
 rc=$?
 set -e
 echo "systemd-analyze verify: exit $rc"

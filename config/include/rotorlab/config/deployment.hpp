@@ -107,6 +107,28 @@ struct TelemetryConfig {
   bool lossless = false;
 };
 
+/// One channel of a DAQ card through Comedi ([[comedi.inputs]] / [[comedi.outputs]], docs/hardware.md).
+struct ComediChannelConfig {
+  std::string name;         ///< inputs: an output of the plant (az, el, …); outputs: an input of the plant (main, tail)
+  std::string kind = "analog";  ///< inputs: analog (volts) | encoder (counts); outputs: analog
+  int subdevice = 0, channel = 0;
+  int range = 0;            ///< the Comedi range index (`comedi_test -t info` lists them)
+  std::string aref = "ground";  ///< ground | common | diff | other
+  double scale = 1.0;       ///< inputs: value = scale·raw + offset; outputs: volts = scale·u + offset
+  double offset = 0.0;
+  double volts_min = -10.0, volts_max = 10.0;  ///< outputs: the card's output is clamped to these [V]
+  int line = 0;
+};
+
+struct ComediConfig {
+  bool present = false;
+  std::string device = "/dev/comedi0";
+  double rate_hz = 1000.0;             ///< sampling and output rate [Hz]
+  double command_timeout_ms = 100.0;   ///< no command for this long → the rig's safe output
+  std::vector<ComediChannelConfig> inputs, outputs;
+  int line = 0;
+};
+
 struct LogConfig {
   std::string level = "info";     ///< trace | debug | info | warn | error (the command line's --log-level wins)
   std::string target = "stderr";  ///< stderr (journald captures it under systemd) | journald (structured, directly)
@@ -141,6 +163,7 @@ struct Deployment {
   TelemetryConfig telemetry;
   DdsConfig dds;
   LogConfig log;
+  ComediConfig comedi;  ///< [comedi]: the hardware driver rotorlab-comedi (absent: the rig is simulated)
   std::vector<ControllerConfig> controllers;
   std::vector<ScheduledAction> schedule;  ///< sorted by t_s (stable)
 

@@ -1,0 +1,85 @@
+#include "hardware_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace rotorlab::comedi {
+
+HardwareIo::HardwareIo(const config::ComediConfig& c, Daq& daq, const plants::Plant& plant)
+    : daq_(daq), timeout_ns_(static_cast<int64_t>(c.command_timeout_ms * 1e6)) {
+  auto find = [](const std::vector<config::ComediChannelConfig>& list, std::string_view name, const char* what) {
+    const config::ComediChannelConfig* found = nullptr;
+    for (const auto& ch : list) {
+      if (ch.name != name) continue;
+      if (found != nullptr) throw std::runtime_error(std::string("comedi: two ") + what + " channels for '" + std::string(name) + "'");
+      found = &ch;
+    }
+    if (found == nullptr) throw std::runtime_error(std::string("comedi: no [[comedi.") + what + "s]] channel for the plant's '" + std::string(name) + "'");
+    return found;
+  };
+  for (auto name : plant.output_names()) inputs_.push_back(find(c.inputs, name, "input"));
+  for (auto name : plant.input_names()) outputs_.push_back(find(c.outputs, name, "output"));
+  for (const auto& ch : c.inputs) {
+    if (std::find(inputs_.begin(), inputs_.end(), &ch) == inputs_.end()) throw std::runtime_error("comedi: input '" + ch.name + "' is not an output of the plant");
+  }
+  for (const auto& ch : c.outputs) {
+    if (std::find(outputs_.begin(), outputs_.end(), &ch) == outputs_.end()) throw std::runtime_error("comedi: output '" + ch.name + "' is not an input of the plant");
+  }
+  for (const auto* ch : inputs_) daq_.Prepare(*ch);
+  for (const auto* ch : outputs_) daq_.Prepare(*ch);
+  // Encoders count from where the rig is now: its rest position is the zero (docs/hardware.md).
+  count_at_start_.assign(inputs_.size(), 0);
+  for (size_t i = 0; i < inputs_.size(); ++i) {
+    if (inputs_[i]->kind != "encoder") continue;
+    const auto count = daq_.ReadCount(*inputs_[i]);
+    if (!count.ok()) throw std::runtime_error("comedi: cannot read the encoder of '" + inputs_[i]->name + "'");
+    count_at_start_[i] = count.value();
+  }
+  safe_u_.assign(plant.num_inputs(), 0.0);
+  plant.SafeInput(safe_u_);
+  held_u_ = safe_u_;
+  applied_ = safe_u_;
+  if (ApplySafe() != 0) throw std::runtime_error("comedi: cannot write the safe output");
+}
+
+int HardwareIo::Write(const double* u) noexcept {
+  int errors = 0;
+  for (size_t j = 0; j < outputs_.size(); ++j) {
+    const auto& ch = *outputs_[j];
+    const double volts = std::clamp(ch.scale * u[j] + ch.offset, ch.volts_min, ch.volts_max);
+    if (!std::isfinite(volts) || !daq_.WriteVolts(ch, volts).ok()) ++errors;
+    applied_[j] = u[j];
+  }
+  return errors;
+}
+
+int HardwareIo::ApplySafe() noexcept { return Write(safe_u_.data()); }
+
+StepResult HardwareIo::Step(int64_t now_ns, const double* command_u, double* y) noexcept {
+  StepResult r;
+  for (size_t i = 0; i < inputs_.size(); ++i) {
+    const auto& ch = *inputs_[i];
+    double raw = std::numeric_limits<double>::quiet_NaN();
+    if (ch.kind == "encoder") {
+      const auto count = daq_.ReadCount(ch);
+      if (count.ok()) raw = static_cast<double>(count.value() - count_at_start_[i]);
+    } else {
+      const auto volts = daq_.ReadVolts(ch);
+      if (volts.ok()) raw = volts.value();
+    }
+    if (!std::isfinite(raw)) ++r.read_errors;
+    y[i] = ch.scale * raw + ch.offset;
+  }
+  if (command_u != nullptr) {
+    std::copy_n(command_u, held_u_.size(), held_u_.begin());
+    last_command_ns_ = now_ns;
+  }
+  r.timed_out = last_command_ns_ < 0 || now_ns - last_command_ns_ > timeout_ns_;
+  r.write_errors = Write(r.timed_out ? safe_u_.data() : held_u_.data());
+  return r;
+}
+
+}  // namespace rotorlab::comedi
