@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "dds_client.hpp"
+#include <cstdint>
+
 #include "rotorlab/plants/plant.hpp"
 
 namespace rotorlab::tools {
@@ -56,11 +58,28 @@ struct ExperimentOptions {
 };
 int RunExperiment(const ExperimentOptions& options);
 
-/// outputs.png (each output against its reference) and inputs.png from a data.csv of `rotorlab
-/// experiment`, through gnuplot (the script is kept as plot.gp). `changes`: when the active
-/// controller changed, drawn as vertical lines. False (and a message) if gnuplot failed.
-bool WritePlots(const std::string& csv, const std::string& dir, const std::string& title, const plants::Plant& plant,
-                const std::vector<std::pair<double, std::string>>& changes);
+/// outputs.png (each output against its reference, and its true value if the file has y_true_*)
+/// and inputs.png from a rotorlab CSV (an experiment's data.csv, a `rotorlab record` file), through
+/// gnuplot; the script is kept as DIR/plot.gp. `changes`: when the active controller changed, drawn
+/// as vertical lines. False (and a message) if the file has no y_*/u_* columns or gnuplot failed.
+bool WritePlots(const std::string& csv, const std::string& dir, const std::string& title, const std::vector<std::pair<double, std::string>>& changes);
+
+/// `rotorlab plot FILE [--out DIR]`: exit 0, 1 if it could not plot.
+int RunPlot(const std::string& csv, const std::string& out_dir);
+
+/// `rotorlab record --out FILE`: every State sample of the rig to a CSV (header with channel names
+/// and units), a count of lost samples on stderr and in the exit code (0 none lost, 5 some lost,
+/// 2 no rig answered). Stops at Ctrl-C, after --seconds or --count.
+struct RecordOptions {
+  std::string out;
+  double seconds = 0.0;
+  uint64_t count = 0;
+};
+int RunRecord(const ConnectOptions& connect, const RecordOptions& options);
+
+/// `rotorlab list [--json]`: the rigs answering on the DDS domain within the timeout, with their
+/// controller and safety state (from Status). Exit 0, 2 if none answered.
+int RunList(const ConnectOptions& connect, bool json);
 
 int RunMonitor(const ConnectOptions& connect, const MonitorOptions& options);
 int RunStatus(const ConnectOptions& connect, bool json);

@@ -429,7 +429,7 @@ int RunExperiment(const ExperimentOptions& options) {
   for (size_t k = 1; k < rec.samples.size(); ++k) {
     if (rec.samples[k].controller != rec.samples[k - 1].controller) changes.emplace_back(rec.samples[k].t, rec.samples[k].controller);
   }
-  const bool plotted = options.plots && WritePlots(dir + "/data.csv", dir, sc.title, *plant, changes);
+  const bool plotted = options.plots && WritePlots(dir + "/data.csv", dir, sc.title, changes);
   if (!options.quiet) {
     std::fprintf(stderr, "%zu cycles in %.2f s (%.1fx real time)%s; wrote %s/data.csv, metrics.json%s\n", rec.samples.size(), wall_s,
                  sc.duration_s / wall_s, rec.lost > 0 ? "" : ", none lost", dir.c_str(), plotted ? ", outputs.png, inputs.png" : "");

@@ -25,6 +25,23 @@ int main(int argc, char** argv) {
   mon->add_flag("--json", monitor.json, "print State samples as JSON lines");
   mon->add_option("--seconds", monitor.seconds, "exit after this many seconds")->check(CLI::NonNegativeNumber);
 
+  rotorlab::tools::RecordOptions record;
+  auto* rec = app.add_subcommand("record", "every State sample of a rig to a CSV file, with a count of any lost");
+  add_connect(rec);
+  rec->add_option("--out", record.out, "CSV file (written as samples arrive)")->required();
+  rec->add_option("--seconds", record.seconds, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  rec->add_option("--count", record.count, "stop after N samples")->check(CLI::NonNegativeNumber);
+
+  std::string plot_csv, plot_out;
+  auto* plot = app.add_subcommand("plot", "PNG plots of a recorded CSV: outputs against references, and inputs");
+  plot->add_option("file", plot_csv, "a rotorlab record file or an experiment's data.csv")->required();
+  plot->add_option("--out", plot_out, "directory for outputs.png, inputs.png, plot.gp (default: the file's)");
+
+  bool list_json = false;
+  auto* list = app.add_subcommand("list", "the rigs on the DDS domain, with their controller and safety state");
+  add_connect(list);
+  list->add_flag("--json", list_json, "print as a JSON array");
+
   bool status_json = false;
   auto* status = app.add_subcommand("status", "print the rig's Status once");
   add_connect(status);
@@ -120,6 +137,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (mon->parsed()) return rotorlab::tools::RunMonitor(connect, monitor);
+    if (rec->parsed()) return rotorlab::tools::RunRecord(connect, record);
+    if (plot->parsed()) return rotorlab::tools::RunPlot(plot_csv, plot_out);
+    if (list->parsed()) return rotorlab::tools::RunList(connect, list_json);
     if (status->parsed()) return rotorlab::tools::RunStatus(connect, status_json);
     if (timing_reset_cmd->parsed()) return rotorlab::tools::RunCommand(connect, timing_reset);
     cmd.json = cmd_json;

@@ -84,6 +84,7 @@ class Ce150 final : public NamedPlant<Ce150> {
                                                                         "main_speed", "main_accel", "tail_speed", "tail_accel"};
   static constexpr std::array<std::string_view, kNumInputs> kInputNames{"main", "tail"};
   static constexpr std::array<std::string_view, 2> kOutputNames{"el", "az"};
+  static constexpr std::array<std::string_view, 2> kOutputUnits{"rad", "rad"};
   static constexpr std::array<int, 2> kAxisInputs{0, 1};  // el ← main, az ← tail
   static constexpr std::array<std::string_view, 2> kDisturbanceNames{"el_torque", "az_torque"};
 

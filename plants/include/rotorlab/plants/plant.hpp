@@ -43,6 +43,8 @@ class Plant {
   [[nodiscard]] virtual std::span<const std::string_view> output_names() const noexcept = 0;
   /// External torques/forces the simulator may apply (scheduled disturbances), with units in the name.
   [[nodiscard]] virtual std::span<const std::string_view> disturbance_names() const noexcept = 0;
+  /// The unit of output i ("rad", "m").
+  [[nodiscard]] virtual std::string_view output_unit(size_t output) const noexcept = 0;
   /// The unit of every input ("drive units", "V", "MU", "rad/s").
   [[nodiscard]] virtual std::string_view input_unit() const noexcept = 0;
   [[nodiscard]] size_t num_states() const noexcept { return state_names().size(); }
@@ -86,6 +88,10 @@ class NamedPlant : public Plant {
   [[nodiscard]] std::span<const std::string_view> input_names() const noexcept final { return Model::kInputNames; }
   [[nodiscard]] std::span<const std::string_view> output_names() const noexcept final { return Model::kOutputNames; }
   [[nodiscard]] std::span<const std::string_view> disturbance_names() const noexcept final { return Model::kDisturbanceNames; }
+  /// From Model::kOutputUnits (one entry per output).
+  [[nodiscard]] std::string_view output_unit(size_t output) const noexcept final {
+    return output < Model::kOutputUnits.size() ? Model::kOutputUnits[output] : std::string_view{};
+  }
   /// From Model::kAxisInputs (one entry per output) if it declares one.
   [[nodiscard]] int axis_input(size_t output) const noexcept final {
     if constexpr (requires { Model::kAxisInputs; }) {

@@ -94,6 +94,7 @@ class Quadrotor final : public NamedPlant<Quadrotor> {
       "x", "y", "z", "roll", "pitch", "yaw", "x_rate", "y_rate", "z_rate", "roll_rate", "pitch_rate", "yaw_rate", "w1", "w2", "w3", "w4"};
   static constexpr std::array<std::string_view, kNumRotors> kInputNames{"w1", "w2", "w3", "w4"};
   static constexpr std::array<std::string_view, kNumOutputs> kOutputNames{"x", "y", "z", "roll", "pitch", "yaw"};
+  static constexpr std::array<std::string_view, kNumOutputs> kOutputUnits{"m", "m", "m", "rad", "rad", "rad"};
   static constexpr std::array<std::string_view, 3> kDisturbanceNames{"roll_torque_nm", "pitch_torque_nm", "yaw_torque_nm"};
 
  private:

@@ -114,6 +114,7 @@ class TrmsTB final : public NamedPlant<TrmsTB> {
   static constexpr std::array<std::string_view, kNumStates> kStateNames{"az", "el", "az_rate", "el_rate", "tail_drive", "main_drive"};
   static constexpr std::array<std::string_view, kNumInputs> kInputNames{"main", "tail"};
   static constexpr std::array<std::string_view, kNumOutputs> kOutputNames{"az", "el"};
+  static constexpr std::array<std::string_view, kNumOutputs> kOutputUnits{"rad", "rad"};
   static constexpr std::array<int, 2> kAxisInputs{1, 0};  // az ← tail, el ← main
   static constexpr std::array<std::string_view, kNumDisturbances> kDisturbanceNames{"az_torque_nm", "el_torque_nm"};
 

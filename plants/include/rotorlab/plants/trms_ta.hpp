@@ -87,6 +87,7 @@ class TrmsTA final : public NamedPlant<TrmsTA> {
                                                                         "main_momentum", "reaction_filter"};
   static constexpr std::array<std::string_view, kNumInputs> kInputNames{"main", "tail"};
   static constexpr std::array<std::string_view, 2> kOutputNames{"az", "el"};
+  static constexpr std::array<std::string_view, 2> kOutputUnits{"rad", "rad"};
   static constexpr std::array<int, 2> kAxisInputs{1, 0};  // az ← tail, el ← main
   static constexpr std::array<std::string_view, 2> kDisturbanceNames{"az_torque_nm", "el_torque_nm"};
 

@@ -1,0 +1,162 @@
+// `rotorlab record`, `rotorlab plot` and `rotorlab list` (issue 9, docs/cli.md).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "commands.hpp"
+#include "rotorlab/common/csv_table.hpp"
+#include "rotorlab/common/json.hpp"
+#include "rotorlab/common/signals.hpp"
+#include "rotorlab/config/deployment.hpp"
+#include "rotorlab/plants/plant_factory.hpp"
+
+namespace rotorlab::tools {
+namespace {
+
+/// Column names with units, from the deployment's plant when there is one (y0, u0, … otherwise).
+struct Names {
+  std::vector<std::string> y, r, u;
+  int decimation = 0;  // State every N cycles (0: unknown, inferred from the stream)
+};
+
+Names NamesFor(const ConnectOptions& connect) {
+  Names n;
+  if (connect.config_path.empty()) return n;
+  const auto d = config::LoadDeployment(connect.config_path);
+  n.decimation = d.telemetry.state_decimation;
+  std::unique_ptr<plants::Plant> plant;
+  try {
+    plant = plants::MakePlant(d.rig.plant, d.plant);
+  } catch (const SettingError& e) {
+    throw config::PlantSettingError(d, e);
+  }
+  for (size_t i = 0; i < plant->num_outputs(); ++i) {
+    const std::string name(plant->output_names()[i]), unit(plant->output_unit(i));
+    n.y.push_back("y_" + name + "[" + unit + "]");
+    n.r.push_back("r_" + name + "[" + unit + "]");
+  }
+  for (auto name : plant->input_names()) n.u.push_back("u_" + std::string(name) + "[" + std::string(plant->input_unit()) + "]");
+  return n;
+}
+
+std::string Column(const std::vector<std::string>& names, const char* prefix, size_t i) {
+  return i < names.size() ? names[i] : std::string(prefix) + std::to_string(i);
+}
+
+}  // namespace
+
+int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
+  InstallTerminationHandler();  // Ctrl-C ends the record cleanly, everything received kept
+  const Names names = NamesFor(connect);
+  Connection c = Connect(connect);
+  // Best effort, deep: matches the daemon's State writer whether or not it is lossless.
+  ipc::DdsReader reader(*c.participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kState, 1 << 14);
+  std::ofstream out(options.out);
+  if (!out) {
+    std::fprintf(stderr, "rotorlab record: cannot write %s\n", options.out.c_str());
+    return 1;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  uint64_t kept = 0, lost = 0, last_cycle = 0;
+  uint64_t step = names.decimation > 0 ? static_cast<uint64_t>(names.decimation) : 0;
+  bool header = false;
+  std::string rig;
+  char num[32];
+  while (!TerminationRequested() && !(options.seconds > 0 && elapsed() >= options.seconds) && !(options.count > 0 && kept >= options.count)) {
+    if (kept == 0 && elapsed() > connect.timeout_s) {
+      std::fprintf(stderr, "rotorlab record: %s\n", NoAnswerMessage("State", c, connect.timeout_s).c_str());
+      return 2;
+    }
+    if (!reader.WaitForData(0.1)) continue;
+    reader.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& s) {
+      if (!c.rig_filter.empty() && c.rig_filter != s.rig) return;
+      if (options.count > 0 && kept >= options.count) return;
+      if (!header) {
+        rig = s.rig;
+        out << "t[s],cycle";
+        for (uint32_t i = 0; i < s.y._length; ++i) out << ',' << Column(names.y, "y", i);
+        for (uint32_t i = 0; i < s.r._length; ++i) out << ',' << Column(names.r, "r", i);
+        for (uint32_t i = 0; i < s.u._length; ++i) out << ',' << Column(names.u, "u", i);
+        out << ",controller\n";
+        header = true;
+      } else if (s.cycle > last_cycle) {
+        // Gaps in the cycle numbers, at the publication step (the smallest one seen without a config).
+        const uint64_t diff = s.cycle - last_cycle;
+        if (step == 0 || diff < step) step = diff;
+        if (diff > step) lost += diff / step - 1;
+      }
+      last_cycle = std::max(last_cycle, s.cycle);
+      std::snprintf(num, sizeof num, "%.17g", s.t);
+      out << num << ',' << s.cycle;
+      for (const auto* seq : {&s.y, &s.r, &s.u}) {
+        for (uint32_t i = 0; i < seq->_length; ++i) {
+          std::snprintf(num, sizeof num, "%.17g", seq->_buffer[i]);
+          out << ',' << num;
+        }
+      }
+      out << ',' << s.controller << '\n';
+      ++kept;
+    });
+  }
+  out.flush();
+  std::fprintf(stderr, "rotorlab record: %llu State samples of rig '%s' to %s, %llu lost\n", static_cast<unsigned long long>(kept), rig.c_str(),
+               options.out.c_str(), static_cast<unsigned long long>(lost));
+  return lost > 0 ? 5 : 0;
+}
+
+int RunPlot(const std::string& csv, const std::string& out_dir) {
+  const std::string dir = out_dir.empty() ? std::filesystem::absolute(csv).parent_path().string() : out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  // Controller changes from the file's controller column, if it has one.
+  std::vector<std::pair<double, std::string>> changes;
+  try {
+    const CsvTable table = ReadCsv(csv, {"controller"});
+    for (size_t k = 1; k < table.rows.size(); ++k) {
+      if (table.text[k][0] != table.text[k - 1][0]) changes.emplace_back(table.rows[k][0], table.text[k][0]);
+    }
+  } catch (const std::exception&) {
+    // No controller column: nothing to mark.
+  }
+  if (!WritePlots(std::filesystem::absolute(csv).string(), dir, std::filesystem::path(csv).stem().string(), changes)) return 1;
+  std::fprintf(stderr, "rotorlab plot: %s/outputs.png, %s/inputs.png\n", dir.c_str(), dir.c_str());
+  return 0;
+}
+
+int RunList(const ConnectOptions& connect, bool json) {
+  Connection c = Connect(connect);
+  ipc::DdsReader reader(*c.participant, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
+  std::map<std::string, rotorlab_msg_Status> rigs;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(connect.timeout_s);
+  while (std::chrono::steady_clock::now() < until && !TerminationRequested()) {
+    if (!reader.WaitForData(0.1)) continue;
+    reader.TakeEach<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st) { rigs[st.rig] = st; });
+  }
+  if (rigs.empty()) {
+    std::fprintf(stderr, "rotorlab list: no rig answered on DDS domain %d within %.1f s\n", c.domain, connect.timeout_s);
+    return 2;
+  }
+  if (json) {
+    json::Writer w;
+    w.BeginArray();
+    for (const auto& [name, st] : rigs) {
+      w.BeginObject().Key("rig").String(name).Key("controller").String(st.controller).Key("safety").String(st.safety).Key("mode").String(st.mode);
+      w.Key("cycle").Unsigned(st.cycle).Key("rate_hz").Number(st.rate_hz).EndObject();
+    }
+    w.EndArray();
+    std::printf("%s\n", w.str().c_str());
+    return 0;
+  }
+  std::printf("%-24s %-16s %-20s %-8s %12s %8s\n", "RIG", "CONTROLLER", "SAFETY", "MODE", "CYCLE", "RATE");
+  for (const auto& [name, st] : rigs) {
+    std::printf("%-24s %-16s %-20s %-8s %12llu %6.0f Hz\n", name.c_str(), st.controller, st.safety, st.mode, static_cast<unsigned long long>(st.cycle), st.rate_hz);
+  }
+  return 0;
+}
+
+}  // namespace rotorlab::tools
