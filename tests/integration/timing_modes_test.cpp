@@ -94,7 +94,9 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
   const std::string after = Status(config, dir + "/s4");
   EXPECT_EQ(Field(after, "reset_cycle"), effective) << after;
   EXPECT_LT(Field(after, "samples"), 400u) << after;  // counted since the reset only (≈ 150)
-  EXPECT_LE(Field(after, "samples"), Field(after, "cycle") - effective + 1) << after;
+  // Status is a snapshot field by field, not atomic: the RT thread may finish one more cycle
+  // between the telemetry thread's read of `cycle` and of the histograms (seen in CI: 122 vs 121).
+  EXPECT_LE(Field(after, "samples"), Field(after, "cycle") - effective + 2) << after;
 
   // An unknown verb is answered with a reason, not ignored.
   {
