@@ -52,21 +52,9 @@ constexpr rl_param_schema kCommon[] = {
 #endif
 };
 
-struct LawBlock final : rotorlab::plugin::ParamBlock {
-  explicit LawBlock(const FlcConfig& cfg) : law(cfg) {}
-  FlcLaw law;
-};
-
-class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw> {
+class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw, FlcConfig> {
  public:
   using TwoAxisController::TwoAxisController;
-
-  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
-  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
-  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
-    std::swap(*law_, static_cast<LawBlock&>(block).law);
-    (void)Activate(seed);
-  }
 
   std::string Describe(const std::string& what) const override {
     const FlcConfig& c = law_->config();
@@ -105,7 +93,7 @@ class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw> {
   }
 
  private:
-  FlcConfig ReadConfig(ParamSet& p) const {
+  FlcConfig ReadConfig(ParamSet& p) const override {
     FlcConfig c;
     c.type2 = kType2;
     c.elevation.ke = p.Number("ke_el", c.elevation.ke, 1e-6, 1e3, "1/rad");

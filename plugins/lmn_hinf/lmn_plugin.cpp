@@ -30,25 +30,14 @@ constexpr rl_param_schema kSchema[] = {
     {"gyro_sign", RL_PARAM_NUMBER, "", -1, 1, 1, nullptr, nullptr, "the model's gyroscopic sign (D12); must match [ce150]"},
 };
 
-struct LawBlock final : rotorlab::plugin::ParamBlock {
-  explicit LawBlock(const LmnConfig& cfg) : law(cfg) {}
-  LmnLaw law;
-};
-
-class LmnPlugin final : public rotorlab::plugin::TwoAxisController<LmnLaw> {
+class LmnPlugin final : public rotorlab::plugin::TwoAxisController<LmnLaw, LmnConfig> {
  public:
   using TwoAxisController::TwoAxisController;
 
-  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
-  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
-  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
-    std::swap(*law_, static_cast<LawBlock&>(block).law);
-    (void)Activate(seed);
-  }
   std::string Describe(const std::string& what) const override { return what == "design" ? law_->design().Json() : ""; }
 
  private:
-  LmnConfig ReadConfig(ParamSet& p) const {
+  LmnConfig ReadConfig(ParamSet& p) const override {
     LmnConfig c = LmnConfig::Thesis();
     c.operating_points = p.Numbers("operating_points", c.operating_points, 0, 0.0, 1.9);
     const size_t n = c.operating_points.size();

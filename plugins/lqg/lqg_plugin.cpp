@@ -27,25 +27,14 @@ constexpr rl_param_schema kSchema[] = {
     {"printed_main_polynomial", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "T-B: the thesis' printed omega_m"},
 };
 
-struct LawBlock final : rotorlab::plugin::ParamBlock {
-  explicit LawBlock(const LqgConfig& c) : law(c) {}
-  LqgLaw law;
-};
-
-class LqgPlugin final : public rotorlab::plugin::TwoAxisController<LqgLaw> {
+class LqgPlugin final : public rotorlab::plugin::TwoAxisController<LqgLaw, LqgConfig> {
  public:
   using TwoAxisController::TwoAxisController;
 
-  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
-  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
-  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
-    std::swap(*law_, static_cast<LawBlock&>(block).law);  // moves of heap pointers: no allocation
-    (void)Activate(seed);
-  }
   std::string Describe(const std::string& what) const override { return what == "design" ? law_->design().Json() : ""; }
 
  private:
-  LqgConfig ReadConfig(ParamSet& p) const {
+  LqgConfig ReadConfig(ParamSet& p) const override {
     LqgConfig c;
     c.model = p.String("model", "TB", {"TB", "TA"});
     c.nominal = p.String("nominal", "trim", {"trim", "thesis_zero"});

@@ -6,7 +6,7 @@
 
 #include "quad_pid_law.hpp"
 #include "rotorlab/common/json.hpp"
-#include "rotorlab/plugin.hpp"
+#include "rotorlab/law_controller.hpp"
 
 namespace {
 
@@ -23,21 +23,10 @@ constexpr rl_param_schema kSchema[] = {
     {"mass", RL_PARAM_NUMBER, "kg", 0.01, 100, 0.68, nullptr, nullptr, "vehicle mass for the gravity feedforward"},
 };
 
-struct LawBlock final : rotorlab::plugin::ParamBlock {
-  explicit LawBlock(const QuadPidConfig& c) : law(c) {}
-  QuadPidLaw law;
-};
-
-class QuadPidPlugin final : public rotorlab::plugin::Controller {
+class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, QuadPidConfig> {
  public:
-  using Controller::Controller;
+  using LawController::LawController;
 
-  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
-  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
-  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
-    std::swap(*law_, static_cast<LawBlock&>(block).law);
-    (void)Activate(seed);
-  }
   std::string Describe(const std::string& what) const override {
     if (what != "design") return "";
     const auto& c = law_->config();
@@ -65,7 +54,7 @@ class QuadPidPlugin final : public rotorlab::plugin::Controller {
 
  private:
   static QuadPidLaw::Outputs Outputs(const double* v) noexcept { return {v[0], v[1], v[2], v[3], v[4], v[5]}; }
-  QuadPidConfig ReadConfig(ParamSet& p) const {
+  QuadPidConfig ReadConfig(ParamSet& p) const override {
     QuadPidConfig c;
     auto four = [&p](const char* key, std::array<double, 4>& dst, double max) {
       const auto v = p.Numbers(key, std::vector<double>(dst.begin(), dst.end()), 4, 0.0, max);
@@ -80,7 +69,6 @@ class QuadPidPlugin final : public rotorlab::plugin::Controller {
     c.vehicle.max_speed_radps = rig().u_max[0];  // the rig's rotor-speed limit
     return c;
   }
-  std::optional<QuadPidLaw> law_;
 };
 
 }  // namespace

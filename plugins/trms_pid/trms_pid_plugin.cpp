@@ -54,19 +54,9 @@ constexpr rl_param_schema kSchema[] = {
     {"printed_main_polynomial", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "trim with the thesis' printed omega_m"},
 };
 
-// A prepared parameter set: a whole new control law, swapped in at a cycle boundary.
-struct LawBlock final : rotorlab::plugin::ParamBlock {
-  explicit LawBlock(const rotorlab::plugins::TrmsPidConfig& cfg) : law(cfg) {}
-  rotorlab::plugins::TrmsPidLaw law;
-};
-
-class TrmsPidPlugin final : public rotorlab::plugin::TwoAxisController<rotorlab::plugins::TrmsPidLaw> {
+class TrmsPidPlugin final : public rotorlab::plugin::TwoAxisController<rotorlab::plugins::TrmsPidLaw, rotorlab::plugins::TrmsPidConfig> {
  public:
   using TwoAxisController::TwoAxisController;
-
-  void Configure(ParamSet& p) override { law_.emplace(ReadConfig(p)); }
-
-  std::unique_ptr<rotorlab::plugin::ParamBlock> PrepareParams(ParamSet& p) override { return std::make_unique<LawBlock>(ReadConfig(p)); }
 
   // `rotorlab design --json`: the gains and limits in effect.
   std::string Describe(const std::string& what) const override {
@@ -89,13 +79,8 @@ class TrmsPidPlugin final : public rotorlab::plugin::TwoAxisController<rotorlab:
     return w.str();
   }
 
-  void ApplyParams(rotorlab::plugin::ParamBlock& block, const rl_seed& seed) noexcept override {
-    std::swap(*law_, static_cast<LawBlock&>(block).law);  // values only: no allocation
-    (void)Activate(seed);                                  // the new gains start where the rig is
-  }
-
  private:
-  rotorlab::plugins::TrmsPidConfig ReadConfig(ParamSet& p) const {
+  rotorlab::plugins::TrmsPidConfig ReadConfig(ParamSet& p) const override {
     rotorlab::plugins::TrmsPidConfig cfg;
     const AntiWindup aw = ParseAntiWindup(p.String("anti_windup", "conditional", {"none", "conditional", "back_calculation"}));
     // Actuator limits come from the rig (main = input 0, tail = input 1).
