@@ -3,18 +3,12 @@
 #include <stdexcept>
 
 #include "rotorlab/daemon/plugin_host.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::daemon {
 
 std::vector<CheckedController> CheckDeployment(const config::Deployment& d, const std::vector<std::string>& controllers, const std::string& plugin_dir) {
-  std::unique_ptr<plants::Plant> plant;
-  try {
-    plant = plants::MakePlant(d.rig.plant, d.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(d, e);
-  }
-  config::CheckAgainstPlant(d, plant->num_states(), plant->output_names(), plant->disturbance_names());
+  const auto plant = plants::MakeDeploymentPlant(d);
   const RigShape rig = RigShapeOf(d, *plant);
   PluginLoader loader(!plugin_dir.empty() ? plugin_dir : !d.executive.plugin_dir.empty() ? d.executive.plugin_dir : DefaultPluginDir());
   std::vector<std::string> names = controllers;

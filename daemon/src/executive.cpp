@@ -13,18 +13,13 @@
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/daemon/service.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 #include "rotorlab/rt/periodic_timer.hpp"
 
 namespace rotorlab::daemon {
 
 Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
-  try {
-    plant_ = plants::MakePlant(config_.rig.plant, config_.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(config_, e);
-  }
-  config::CheckAgainstPlant(config_, plant_->num_states(), plant_->output_names(), plant_->disturbance_names());
+  plant_ = plants::MakeDeploymentPlant(config_);
   rig_ = RigShapeOf(config_, *plant_);
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);

@@ -14,7 +14,7 @@
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/config/error.hpp"
 #include "rotorlab/ipc/iox_channels.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 #include "rotorlab/rt/periodic_timer.hpp"
 #include "rotorlab/rt/rt_setup.hpp"
 
@@ -31,12 +31,7 @@ int main(int argc, char** argv) {
     const auto d = rotorlab::config::LoadDeployment(config_path);
     rotorlab::logging::Configure("rotorlab-comedi", {d.log.level, d.log.target});
     if (!d.comedi.present) throw rotorlab::config::ConfigError(d.path, 1, "comedi", "missing table [comedi] (the card, its channels: docs/hardware.md)");
-    std::unique_ptr<rotorlab::plants::Plant> plant;
-    try {
-      plant = rotorlab::plants::MakePlant(d.rig.plant, d.plant);  // names, limits and the safe output
-    } catch (const rotorlab::SettingError& e) {
-      throw rotorlab::config::PlantSettingError(d, e);
-    }
+    const auto plant = rotorlab::plants::MakeDeploymentPlant(d);
     auto daq = rotorlab::comedi::OpenComedi(d.comedi.device);
     rotorlab::comedi::HardwareIo io(d.comedi, *daq, *plant);
     rotorlab::ipc::InitIceoryxRuntime("rotorlab-comedi", d.rig.name);

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "rotorlab/control/integrators.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::sim {
 namespace {
@@ -29,12 +29,7 @@ Simulator::Simulator(const config::Deployment& d, uint64_t seed_override)
       period_s_(1.0 / d.sim.rate_hz),
       steps_per_period_(std::max(1, static_cast<int>(std::ceil(period_s_ / d.sim.step_s - 1e-9)))),
       timeout_ns_(static_cast<int64_t>(d.sim.command_timeout_ms * 1e6)) {
-  try {
-    plant_ = plants::MakePlant(d.rig.plant, d.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(d, e);
-  }
-  config::CheckAgainstPlant(d, plant_->num_states(), plant_->output_names(), plant_->disturbance_names());
+  plant_ = plants::MakeDeploymentPlant(d);
   x_.size = plant_->num_states();
   plant_->RestState(x_.span());  // default start: at rest, safe output applied
   if (!d.sim.initial_state.empty()) std::copy(d.sim.initial_state.begin(), d.sim.initial_state.end(), x_.data.begin());

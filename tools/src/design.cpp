@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/daemon/plugin_host.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::tools {
 
@@ -20,12 +20,7 @@ int RunDesign(const std::string& config_path, const std::string& controller, con
     std::fprintf(stderr, "rotorlab design: no controller '%s' in %s (configured: %s)\n", controller.c_str(), config_path.c_str(), known.c_str());
     return 1;
   }
-  std::unique_ptr<plants::Plant> plant;
-  try {
-    plant = plants::MakePlant(d.rig.plant, d.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(d, e);
-  }
+  const auto plant = plants::MakeDeploymentPlant(d);
   const daemon::RigShape rig = daemon::RigShapeOf(d, *plant);
   daemon::PluginLoader loader(d.executive.plugin_dir.empty() ? daemon::DefaultPluginDir() : d.executive.plugin_dir);
   const daemon::ControllerInstance instance(loader.Load(c->plugin), rig, *c);

@@ -24,7 +24,7 @@
 #include "rotorlab/control/step_metrics.hpp"
 #include "rotorlab/daemon/check.hpp"
 #include "rotorlab/ipc/dds.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::tools {
 namespace {
@@ -298,23 +298,12 @@ int RunExperiment(const ExperimentOptions& options) {
   // The derived deployment, written next to the results: it is exactly what ran. The rig name is
   // this run's own, so that an experiment never touches a live rig on the same RouDi or domain.
   const std::string rig_name = base.rig.name.substr(0, 30) + "-exp" + std::to_string(getpid());
-  std::unique_ptr<plants::Plant> base_plant;
-  try {
-    base_plant = plants::MakePlant(base.rig.plant, base.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(base, e);
-  }
+  const auto base_plant = plants::MakeDeploymentPlant(base);
   const std::vector<std::string_view> outputs(base_plant->output_names().begin(), base_plant->output_names().end());
   const std::string deployment_path = dir + "/deployment.toml";
   std::ofstream(deployment_path) << config::ExperimentDeployment(sc, outputs, rig_name);
   const config::Deployment d = config::LoadDeployment(deployment_path);
-  std::unique_ptr<plants::Plant> plant;
-  try {
-    plant = plants::MakePlant(d.rig.plant, d.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(d, e);
-  }
-  config::CheckAgainstPlant(d, plant->num_states(), plant->output_names(), plant->disturbance_names());
+  const auto plant = plants::MakeDeploymentPlant(d);
   if (options.check) {
     // Configure every controller the scenario runs, as rotorlabd will: bad [controller.params]
     // are found here rather than in the daemon's log.

@@ -12,7 +12,7 @@
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/config/deployment.hpp"
-#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::tools {
 namespace {
@@ -28,12 +28,7 @@ Names NamesFor(const ConnectOptions& connect) {
   if (connect.config_path.empty()) return n;
   const auto d = config::LoadDeployment(connect.config_path);
   n.decimation = d.telemetry.state_decimation;
-  std::unique_ptr<plants::Plant> plant;
-  try {
-    plant = plants::MakePlant(d.rig.plant, d.plant);
-  } catch (const SettingError& e) {
-    throw config::PlantSettingError(d, e);
-  }
+  const auto plant = plants::MakeDeploymentPlant(d);
   for (size_t i = 0; i < plant->num_outputs(); ++i) {
     const std::string name(plant->output_names()[i]), unit(plant->output_unit(i));
     n.y.push_back("y_" + name + "[" + unit + "]");
