@@ -33,28 +33,27 @@ control::StateSpace LocalLoop(const control::StateSpace& g, const control::State
   return t;
 }
 
-/// Unit steps on each reference of the linear local loop (ZOH at 0.1 s, up to 6000 s): the 2 %
-/// settling time of each diagonal response and the largest relative cross-coupling.
-void StepResponses(const control::StateSpace& loop, const MatrixXd& t0, LmnLocalDesign& d) {
-  const control::StateSpace sampled = control::C2dZoh(loop, 0.1);
-  d.cross_coupling = 0.0;
+double SpectralRadius(const MatrixXd& a) { return Eigen::EigenSolver<MatrixXd>(a, false).eigenvalues().cwiseAbs().maxCoeff(); }
+
+}  // namespace
+
+LmnLocalDesign::StepReport LmnLocalDesign::LinearSteps() const {
+  const control::StateSpace sampled = control::C2dZoh(local_loop, 0.1);
+  StepReport report;
   for (Eigen::Index ch = 0; ch < 2; ++ch) {
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(loop.states());
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(local_loop.states());
     const Eigen::VectorXd r = Eigen::VectorXd::Unit(2, ch);
     double last_out = 0.0;
     for (int k = 0; k < 60000; ++k) {
       const Eigen::VectorXd y = sampled.C * x;
       if (std::abs(y(ch) - t0(ch, ch)) > 0.02 * std::abs(t0(ch, ch))) last_out = 0.1 * k;
-      d.cross_coupling = std::max(d.cross_coupling, std::abs(y(1 - ch)) / std::abs(t0(ch, ch)));
+      report.cross_coupling = std::max(report.cross_coupling, std::abs(y(1 - ch)) / std::abs(t0(ch, ch)));
       x = sampled.A * x + sampled.B * r;
     }
-    d.step_settling_s[static_cast<size_t>(ch)] = last_out;
+    report.settling_s[static_cast<size_t>(ch)] = last_out;
   }
+  return report;
 }
-
-double SpectralRadius(const MatrixXd& a) { return Eigen::EigenSolver<MatrixXd>(a, false).eigenvalues().cwiseAbs().maxCoeff(); }
-
-}  // namespace
 
 LmnConfig LmnConfig::Thesis() {
   LmnConfig c;
@@ -107,9 +106,8 @@ LmnDesign LmnDesign::Synthesize(const LmnConfig& c) {
                                " against gamma " + std::to_string(d.hinf.gamma) + ")");
     }
     if (d.hinf.k.states() > LmnLaw::kMaxStates) throw std::runtime_error("lmn: controller order above " + std::to_string(LmnLaw::kMaxStates));
-    const control::StateSpace loop = LocalLoop(d.plant, d.hinf.k);
-    d.t0 = control::DcGain(loop);
-    StepResponses(loop, d.t0, d);
+    d.local_loop = LocalLoop(d.plant, d.hinf.k);
+    d.t0 = control::DcGain(d.local_loop);
     d.gain_compensator = c.gain_compensation ? MatrixXd(d.t0.inverse()) : MatrixXd::Identity(2, 2);
     d.discrete = control::C2dZoh(d.hinf.k, c.sample_time_s);
     // Anti-windup: a predictor gain that makes A_Kd − L C_K stable (discrete LQE by duality).
@@ -160,7 +158,8 @@ std::string LmnDesign::Json() const {
     w.Key("gamma_opt").Number(d.hinf.gamma_opt).Key("gamma").Number(d.hinf.gamma);
     w.Key("closed_loop_norm").Number(d.hinf.closed_loop_norm).Key("closed_loop_abscissa").Number(d.hinf.closed_loop_abscissa);
     matrix("T0", d.t0);
-    w.Key("step_settling_s").Numbers(std::span<const double>(d.step_settling_s.data(), 2)).Key("cross_coupling").Number(d.cross_coupling);
+    const auto steps = d.LinearSteps();
+    w.Key("step_settling_s").Numbers(std::span<const double>(steps.settling_s.data(), 2)).Key("cross_coupling").Number(steps.cross_coupling);
     matrix("gain_compensator", d.gain_compensator);
     w.EndObject();
   }

@@ -52,10 +52,18 @@ struct LmnLocalDesign {
   control::HinfDesign hinf;         ///< K_i (continuous), γ_opt, γ, ‖T_zw‖∞
   Eigen::MatrixXd t0;               ///< T_i(0), the local loop's DC gain from r to y
   Eigen::MatrixXd gain_compensator; ///< N_i = T_i(0)⁻¹ (or I)
-  std::array<double, 2> step_settling_s{};  ///< the linear local loop's 2 % settling after a unit step on r_ψ, r_φ (of T_i(0))
-  double cross_coupling = 0.0;      ///< the largest off-diagonal step response, relative to the diagonal's final value
+  control::StateSpace local_loop;   ///< G_i closed by K_i (e = r − y), from r to y, continuous
   control::StateSpace discrete;     ///< K_i by ZOH at the sample time
   Eigen::MatrixXd anti_windup_gain; ///< L_aw,i
+
+  /// Unit steps on r_ψ and r_φ of the linear local loop (ZOH at 0.1 s, 6000 s): the 2 % settling
+  /// time of each (of T_i(0)) and the largest off-diagonal response relative to the diagonal's
+  /// final value. For the design report and the tests; not part of the synthesis.
+  struct StepReport {
+    std::array<double, 2> settling_s{};
+    double cross_coupling = 0.0;
+  };
+  [[nodiscard]] StepReport LinearSteps() const;
 };
 
 struct LmnDesign {

@@ -38,11 +38,12 @@ TEST(Lmn, GammaOptAndCertificationMatchTheSpec) {
       // model-spec §5.2: the linear local loops' ψ steps settle (2 %) in 18 / 31 / 152 s, φ steps
       // in ≈ 2300 / 1260 / 1280 s, cross-coupling at most 3.7 %.
       const double psi_spec[3] = {18.0, 31.0, 152.0}, phi_spec[3] = {2300.0, 1260.0, 1280.0};
+      const auto steps = m.LinearSteps();
       std::printf("  linear local loop: psi step settles in %.1f s (spec %.0f), phi step in %.0f s (spec %.0f), cross-coupling %.1f %% (spec <= 3.7)\n",
-                  m.step_settling_s[0], psi_spec[i], m.step_settling_s[1], phi_spec[i], 100 * m.cross_coupling);
-      EXPECT_NEAR(m.step_settling_s[0], psi_spec[i], 0.1 * psi_spec[i]);
-      EXPECT_NEAR(m.step_settling_s[1], phi_spec[i], 0.1 * phi_spec[i]);
-      EXPECT_LT(m.cross_coupling, 0.05);
+                  steps.settling_s[0], psi_spec[i], steps.settling_s[1], phi_spec[i], 100 * steps.cross_coupling);
+      EXPECT_NEAR(steps.settling_s[0], psi_spec[i], 0.1 * psi_spec[i]);
+      EXPECT_NEAR(steps.settling_s[1], phi_spec[i], 0.1 * phi_spec[i]);
+      EXPECT_LT(steps.cross_coupling, 0.05);
     }
   }
 }
