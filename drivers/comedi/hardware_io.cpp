@@ -32,8 +32,9 @@ HardwareIo::HardwareIo(const config::ComediConfig& c, Daq& daq, const plants::Pl
   for (const auto* ch : outputs_) daq_.Prepare(*ch);
   // Encoders count from where the rig is now: its rest position is the zero (docs/hardware.md).
   count_at_start_.assign(inputs_.size(), 0);
+  for (const auto* ch : inputs_) is_encoder_.push_back(ch->kind == "encoder" ? 1 : 0);
   for (size_t i = 0; i < inputs_.size(); ++i) {
-    if (inputs_[i]->kind != "encoder") continue;
+    if (!is_encoder_[i]) continue;
     const auto count = daq_.ReadCount(*inputs_[i]);
     if (!count.ok()) throw std::runtime_error("comedi: cannot read the encoder of '" + inputs_[i]->name + "'");
     count_at_start_[i] = count.value();
@@ -63,7 +64,7 @@ StepResult HardwareIo::Step(int64_t now_ns, const double* command_u, double* y) 
   for (size_t i = 0; i < inputs_.size(); ++i) {
     const auto& ch = *inputs_[i];
     double raw = std::numeric_limits<double>::quiet_NaN();
-    if (ch.kind == "encoder") {
+    if (is_encoder_[i]) {
       const auto count = daq_.ReadCount(ch);
       if (count.ok()) raw = static_cast<double>(count.value() - count_at_start_[i]);
     } else {

@@ -41,6 +41,7 @@ class HardwareIo {
   Daq& daq_;
   std::vector<const config::ComediChannelConfig*> inputs_;   // by plant output
   std::vector<const config::ComediChannelConfig*> outputs_;  // by plant input
+  std::vector<char> is_encoder_;  // by plant output: decided once, not by string compares every period
   std::vector<int64_t> count_at_start_;
   std::vector<double> safe_u_, held_u_, applied_;
   int64_t timeout_ns_;
