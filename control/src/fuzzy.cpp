@@ -120,20 +120,26 @@ FuzzyRuleTable ThesisRuleTable() noexcept {
   return t;
 }
 
-TypeReducedInterval KarnikMendel(std::span<const double> y, std::span<const double> lower, std::span<const double> upper) noexcept {
+namespace {
+
+/// Both ends by one of the end algorithms; [0, 0] when no rule fires.
+template <double (*End)(std::span<const double>, std::span<const double>, std::span<const double>, bool, int*) noexcept>
+TypeReducedInterval BothEnds(std::span<const double> y, std::span<const double> lower, std::span<const double> upper) noexcept {
   TypeReducedInterval out;
   if (y.empty() || NoFiring(upper)) return out;
-  out.left = KmEnd(y, lower, upper, true, &out.iterations);
-  out.right = KmEnd(y, lower, upper, false, &out.iterations);
+  out.left = End(y, lower, upper, true, &out.iterations);
+  out.right = End(y, lower, upper, false, &out.iterations);
   return out;
 }
 
+}  // namespace
+
+TypeReducedInterval KarnikMendel(std::span<const double> y, std::span<const double> lower, std::span<const double> upper) noexcept {
+  return BothEnds<KmEnd>(y, lower, upper);
+}
+
 TypeReducedInterval EnhancedKarnikMendel(std::span<const double> y, std::span<const double> lower, std::span<const double> upper) noexcept {
-  TypeReducedInterval out;
-  if (y.empty() || NoFiring(upper)) return out;
-  out.left = EkmEnd(y, lower, upper, true, &out.iterations);
-  out.right = EkmEnd(y, lower, upper, false, &out.iterations);
-  return out;
+  return BothEnds<EkmEnd>(y, lower, upper);
 }
 
 TypeReducedInterval BruteForceTypeReduction(std::span<const double> y, std::span<const double> lower, std::span<const double> upper) noexcept {
