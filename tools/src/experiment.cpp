@@ -174,6 +174,12 @@ Columns ToColumns(const Record& rec, const plants::Plant& plant) {
   return c;
 }
 
+/// How many samples "steady" means at the end of a window of `len`: the last second, or the last
+/// tenth of a shorter window (at least one).
+size_t SteadyTail(size_t len, double period_s) {
+  return std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(std::lround(1.0 / period_s)), len / 10));
+}
+
 /// One axis over the samples [begin, end): the step metrics of ComputeStepMetrics on the true
 /// output (with σ = 0.01 rad of measurement noise the measured output of a 0.5 rad step never
 /// stays inside the 2 % band), sse as the mean error over the window's last second (or tenth),
@@ -183,7 +189,7 @@ void WriteAxis(json::Writer& w, const Columns& c, const plants::Plant& plant, si
   auto window = [&](const std::vector<double>& v) { return std::span<const double>(v.data() + begin, len); };
   const control::StepMetrics m =
       len >= 2 ? control::ComputeStepMetrics(window(c.t), window(c.y_true[axis]), window(c.r[axis])) : control::StepMetrics{};
-  const size_t tail = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(std::lround(1.0 / period_s)), len / 10));
+  const size_t tail = SteadyTail(len, period_s);
   double error_sum = 0.0;
   for (size_t k = end - tail; k < end; ++k) error_sum += c.r[axis][k] - c.y_true[axis][k];
   const int a = plant.axis_input(axis);
@@ -265,7 +271,7 @@ std::string Metrics(const config::Scenario& sc, const Record& rec, const plants:
   for (size_t j = 0; j < c.u.size() && n >= 2; ++j) {
     double peak = 0, final_sum = 0;
     for (double v : c.u[j]) peak = std::max(peak, std::abs(v));
-    const size_t tail = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(std::lround(1.0 / period_s)), n / 10));
+    const size_t tail = SteadyTail(n, period_s);
     for (size_t k = n - tail; k < n; ++k) final_sum += c.u[j][k];
     w.Key(plant.input_names()[j]).BeginObject();
     w.Key("initial").Number(c.u[j].front()).Key("final").Number(final_sum / static_cast<double>(tail)).Key("peak").Number(peak);
