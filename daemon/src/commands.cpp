@@ -213,13 +213,11 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     }
     // Off the RT thread: load (a rebuilt file is a new library), create, configure, check.
     try {
-      auto library = loader_->Load(cfg->plugin);
-      instances_.push_back(std::make_unique<ControllerInstance>(library, rig_, *cfg, &param_history_[cfg->name].back()));
+      msg.candidate = NewInstance(*cfg);
     } catch (const std::exception& e) {
       return refused(CommandResult::kRefused, e.what());
     }
     msg.kind = req.verb == "swap" ? RtRequestMessage::kSwap : RtRequestMessage::kShadow;
-    msg.candidate = instances_.back().get();
     msg.candidate_slot = AssignSlot(cfg->name);
     msg.shadow_cycles = static_cast<uint64_t>(shadow);
     auto out = PostAndWait(msg, shadow * period_s, &reply);

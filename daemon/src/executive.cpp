@@ -76,9 +76,8 @@ void Executive::PrepareSchedule() {
     } else {
       // Each scheduled swap gets its own instance, configured now, off the RT thread.
       const config::ControllerConfig* cfg = config_.FindController(action.controller);
-      instances_.push_back(std::make_unique<ControllerInstance>(loader_->Load(cfg->plugin), rig_, *cfg, &param_history_[cfg->name].back()));
       s.request.kind = RtRequestMessage::kSwap;
-      s.request.candidate = instances_.back().get();
+      s.request.candidate = NewInstance(*cfg);
       s.request.candidate_slot = AssignSlot(cfg->name);
     }
     schedule_.push_back(s);
@@ -112,6 +111,11 @@ std::string Executive::ServiceStatus() const {
   std::string line = "rig '" + config_.rig.name + "': controller '" + active_controller() + "', cycle " + std::to_string(stats_.cycle.load()) + ", ";
   line += safety == Safety::kOk ? "running" : std::string(SafetyName(safety)) + " (safe output)";
   return line;
+}
+
+ControllerInstance* Executive::NewInstance(const config::ControllerConfig& cfg) {
+  instances_.push_back(std::make_unique<ControllerInstance>(loader_->Load(cfg.plugin), rig_, cfg, &param_history_[cfg.name].back()));
+  return instances_.back().get();
 }
 
 std::string Executive::active_controller() const { return names_[active_slot_.load(std::memory_order_acquire)].data(); }

@@ -160,6 +160,9 @@ class Executive {
   void DrainEvents();
   CommandOutcome PostAndWait(const RtRequestMessage& request, double extra_wait_s, RtReplyMessage* reply);
   uint32_t AssignSlot(const std::string& name);
+  /// Non-RT. Load (a rebuilt file is a new library), create and configure an instance of `cfg`
+  /// with its newest parameters; the command thread owns it. @throws what the plugin host throws.
+  ControllerInstance* NewInstance(const config::ControllerConfig& cfg);
   void PublishState(const TelemetryRecord& rec);
 
   config::Deployment config_;
