@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "config_error_of.hpp"
 #include "rotorlab/config/error.hpp"
 
 using rotorlab::config::ConfigError;
@@ -23,13 +24,7 @@ plugin = "trms_pid"
 
 // Parse `text`; expect a ConfigError and return it.
 ConfigError ErrorOf(const std::string& text) {
-  try {
-    (void)ParseDeployment(text, "test.toml");
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected a ConfigError for:\n" << text;
-  return ConfigError("", 0, "", "");
+  return rotorlab::config::testing::ConfigErrorOf([&] { (void)ParseDeployment(text, "test.toml"); }, text);
 }
 }  // namespace
 
@@ -102,22 +97,15 @@ plugin = "trms_pid"
 )", "test.toml");
   const std::array<std::string_view, 2> outputs{"az", "el"};
   const std::array<std::string_view, 1> disturbances{"el_torque_nm"};
-  try {
-    rotorlab::config::CheckAgainstPlant(d, 6, outputs, disturbances);
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), "rig.reference");
-    EXPECT_EQ(e.line(), 4);
-    EXPECT_NE(std::string(e.what()).find("expected 2 values, one per output of trms (az, el), got 3"), std::string::npos) << e.what();
-  }
+  const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(d, 6, outputs, disturbances); }, "reference");
+  EXPECT_EQ(e.key(), "rig.reference");
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_NE(std::string(e.what()).find("expected 2 values, one per output of trms (az, el), got 3"), std::string::npos) << e.what();
   const Deployment bad_channel = ParseDeployment(std::string(kMinimal) + "[sim.sensors.pitch]\nnoise_std = 0.1\n", "test.toml");
-  try {
-    rotorlab::config::CheckAgainstPlant(bad_channel, 6, outputs, disturbances);
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), "sim.sensors.pitch");
-    EXPECT_EQ(e.line(), 7);
-  }
+  const auto channel =
+      rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad_channel, 6, outputs, disturbances); }, "sim.sensors.pitch");
+  EXPECT_EQ(channel.key(), "sim.sensors.pitch");
+  EXPECT_EQ(channel.line(), 7);
 }
 
 TEST(Deployment, SimulatorSections) {
@@ -289,10 +277,6 @@ swap = "pid"
   const std::array<std::string_view, 2> outputs{"az", "el"};
   const std::array<std::string_view, 1> none{"d"};
   const Deployment bad = ParseDeployment(two + "[[schedule]]\nt_s = 1\nreference = [0.1]\n", "test.toml");
-  try {
-    rotorlab::config::CheckAgainstPlant(bad, 6, outputs, none);
-    ADD_FAILURE() << "a reference of the wrong length passed";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), "schedule.reference");
-  }
+  const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad, 6, outputs, none); }, "a reference of the wrong length");
+  EXPECT_EQ(e.key(), "schedule.reference");
 }

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <unistd.h>
 
+#include "config_error_of.hpp"
 #include "rotorlab/config/deployment.hpp"
 
 using rotorlab::config::ConfigError;
@@ -23,14 +24,8 @@ constexpr std::array<std::string_view, 2> kTrmsOutputs{"az", "el"};
 std::string ScenarioPath() { return std::string(ROTORLAB_SOURCE_DIR) + "/experiments/test.toml"; }
 
 ConfigError ErrorOf(const std::string& text) {
-  try {
-    const auto s = ParseScenario(text, ScenarioPath());
-    (void)rotorlab::config::ExperimentDeployment(s, kTrmsOutputs, "exp");
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected a ConfigError for:\n" << text;
-  return ConfigError("", 0, "", "");
+  return rotorlab::config::testing::ConfigErrorOf(
+      [&] { (void)rotorlab::config::ExperimentDeployment(ParseScenario(text, ScenarioPath()), kTrmsOutputs, "exp"); }, text);
 }
 
 const char* kHead = R"([experiment]
