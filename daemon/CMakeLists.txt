@@ -1,4 +1,4 @@
-rotorlab_library(daemon SOURCES src/plugin_host.cpp src/executive.cpp src/telemetry.cpp src/commands.cpp src/service.cpp src/check.cpp
+rotorlab_library(daemon SOURCES src/plugin_host.cpp src/executive.cpp src/telemetry.cpp src/commands.cpp src/service.cpp src/check.cpp src/event_log.cpp
   PUBLIC_DEPS rotorlab::common rotorlab::rt rotorlab::config rotorlab::plants rotorlab::plugin_api rotorlab::ipc
   PRIVATE_DEPS rotorlab::logging spdlog::spdlog PkgConfig::SYSTEMD ${CMAKE_DL_LIBS})
 

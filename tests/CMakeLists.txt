@@ -80,6 +80,7 @@ rotorlab_integration_test(integration_flc_stack SOURCES integration/flc_stack_te
 rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_test.cpp)
 rotorlab_integration_test(integration_service SOURCES integration/service_test.cpp)
 rotorlab_integration_test(integration_record SOURCES integration/record_test.cpp)
+rotorlab_integration_test(integration_monitoring SOURCES integration/monitoring_test.cpp)
 
 # The systemd units of a staged install, verified by systemd-analyze (issue 8).
 find_program(SYSTEMD_ANALYZE systemd-analyze)

@@ -237,7 +237,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   Section tel = top.Table("telemetry");
   d.telemetry.publish_state = tel.Bool("publish_state", true);
   d.telemetry.state_decimation = tel.Integer("state_decimation", 10, 1, 100000);
-  d.telemetry.status_period_ms = tel.Number("status_period_ms", 500.0, 10.0, 60000.0, "ms");
+  d.telemetry.status_period_ms = tel.Number("status_period_ms", 500.0, 10.0, 500.0, "ms");
   d.telemetry.lossless = tel.Bool("lossless", false);
   tel.Finish();
 

@@ -106,13 +106,13 @@ void Executive::DrainEvents() {
       }
       case RtEvent::kReleaseBlock: e.instance->ReleaseParams(e.block); break;
       case RtEvent::kRolledBack:
-        spdlog::warn("cycle {}: controller '{}' rolled back ({}); '{}' drives the rig again", e.cycle, e.instance->name(),
-                     ReasonName(e.reason), active_controller());
+        event_log_->Report(Severity::kWarning, "rollback", e.cycle,
+                           fmt::format("controller '{}' rolled back ({}); '{}' drives the rig again", e.instance->name(), ReasonName(e.reason), active_controller()));
         last_reason_.store(static_cast<uint8_t>(e.reason));
         last_event_cycle_.store(e.cycle);
         break;
       case RtEvent::kParamsRolledBack: {
-        spdlog::warn("cycle {}: new parameters of '{}' rolled back ({})", e.cycle, e.instance->name(), ReasonName(e.reason));
+        event_log_->Report(Severity::kWarning, "params_rollback", e.cycle, fmt::format("new parameters of '{}' rolled back ({})", e.instance->name(), ReasonName(e.reason)));
         auto& history = param_history_[e.instance->name()];
         if (history.size() > 1) history.pop_back();
         e.instance->set_params(history.back());
@@ -122,13 +122,13 @@ void Executive::DrainEvents() {
         break;
       }
       case RtEvent::kFault:
-        spdlog::error("cycle {}: controller fault ({}): safe output until `rotorlab reset`", e.cycle, ReasonName(e.reason));
+        event_log_->Report(Severity::kError, "fault", e.cycle, fmt::format("controller fault ({}): safe output until `rotorlab reset`", ReasonName(e.reason)));
         last_reason_.store(static_cast<uint8_t>(e.reason));
         last_event_cycle_.store(e.cycle);
         break;
       case RtEvent::kScheduled:
-        if (e.reason == Reason::kNone) spdlog::info("cycle {}: scheduled action applied; '{}' active", e.cycle, active_controller());
-        else spdlog::warn("cycle {}: scheduled action refused ({})", e.cycle, ReasonName(e.reason));
+        if (e.reason == Reason::kNone) event_log_->Report(Severity::kInfo, "schedule", e.cycle, fmt::format("scheduled action applied; '{}' active", active_controller()));
+        else event_log_->Report(Severity::kWarning, "schedule", e.cycle, fmt::format("scheduled action refused ({})", ReasonName(e.reason)));
         break;
     }
   }
@@ -335,13 +335,13 @@ void Executive::ReloadParameters() {
   try {
     fresh = config::LoadDeployment(config_.path);
   } catch (const config::ConfigError& e) {
-    spdlog::error("SIGHUP: {} refused, parameters unchanged: {}", config_.path, e.what());
+    event_log_->Report(Severity::kError, "reload", stats_.cycle.load(), fmt::format("SIGHUP: {} refused, parameters unchanged: {}", config_.path, e.what()));
     return;
   }
   for (const auto& c : fresh.controllers) {
     const config::ControllerConfig* old = config_.FindController(c.name);
     if (old == nullptr || old->plugin != c.plugin) {
-      spdlog::warn("SIGHUP: controller '{}' is new or has another plugin: that needs a restart", c.name);
+      event_log_->Report(Severity::kWarning, "reload", stats_.cycle.load(), fmt::format("SIGHUP: controller '{}' is new or has another plugin: that needs a restart", c.name));
       continue;
     }
     CommandRequest req;
@@ -349,10 +349,10 @@ void Executive::ReloadParameters() {
     req.target = c.name;
     req.replace_params = c.params;
     const CommandOutcome out = Submit(req);
-    if (out.result == CommandResult::kOk) spdlog::info("SIGHUP: {}", out.message);
-    else spdlog::error("SIGHUP: parameters of '{}' refused, the previous ones stay: {}", c.name, out.message);
+    if (out.result == CommandResult::kOk) event_log_->Report(Severity::kInfo, "params", out.effective_cycle, "SIGHUP: " + out.message);
+    else event_log_->Report(Severity::kError, "reload", stats_.cycle.load(), fmt::format("SIGHUP: parameters of '{}' refused, the previous ones stay: {}", c.name, out.message));
   }
-  spdlog::info("SIGHUP: controller parameters reloaded from {}; other changes to the file need a restart", config_.path);
+  event_log_->Report(Severity::kInfo, "reload", stats_.cycle.load(), fmt::format("SIGHUP: controller parameters reloaded from {}; other changes to the file need a restart", config_.path));
 }
 
 void Executive::CommandThreadMain() {
@@ -377,8 +377,12 @@ void Executive::CommandThreadMain() {
       r.effective_cycle = out.effective_cycle;
       ipc::CopyString(r.text, out.text);
       (void)reply_writer_->Write(&r);
-      if (out.result == CommandResult::kOk) spdlog::info("command {} {} from {}: {} (cycle {})", req.verb, req.target, cmd.client, out.message, out.effective_cycle);
-      else spdlog::warn("command {} {} from {} refused: {}", req.verb, req.target, cmd.client, out.message);
+      const std::string what = req.target.empty() ? req.verb : req.verb + " " + req.target;
+      if (out.result == CommandResult::kOk) {
+        event_log_->Report(Severity::kInfo, req.verb, out.effective_cycle, fmt::format("{} from {}: {}", what, cmd.client, out.message), cmd.client);
+      } else {
+        event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} refused: {}", what, cmd.client, out.message), cmd.client);
+      }
     });
   }
 }

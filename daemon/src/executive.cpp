@@ -21,6 +21,12 @@ namespace rotorlab::daemon {
 Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
   plant_ = plants::MakeDeploymentPlant(config_);
   rig_ = RigShapeOf(config_, *plant_);
+  auto join = [](const std::vector<std::string>& labels) {
+    std::string out;
+    for (const auto& l : labels) out += (out.empty() ? "" : ",") + l;
+    return out;
+  };
+  signal_labels_ = {join(plants::OutputLabels(*plant_)), join(plants::InputLabels(*plant_))};
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);
   std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros
@@ -55,10 +61,18 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback);
   state_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_State_desc, ipc::kStateTopic,
                                                    config_.telemetry.lossless ? ipc::TopicQos::kStateLossless : ipc::TopicQos::kState);
-  status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
+  // Status is the rig's heartbeat: offered deadline twice its period (at most 1 s, see the
+  // config's range), so that a monitor requesting ipc::kMonitorDeadlineS matches every rig.
+  status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus,
+                                                    ipc::QosExtras{2e-3 * config_.telemetry.status_period_ms});
   command_reader_ = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand);
   reply_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand);
-  spdlog::info("rig '{}': {} Hz, DDS domain {}{}", config_.rig.name, config_.executive.rate_hz, domain, config_.dds.loopback ? " (loopback)" : "");
+  event_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Event_desc, ipc::kEventTopic, ipc::TopicQos::kEvent);
+  event_log_ = std::make_unique<EventLog>(config_.rig.name, event_writer_.get());
+  event_log_->Report(Severity::kInfo, "start", 0,
+                     fmt::format("rig '{}': {} Hz, DDS domain {}{}, controller '{}' ({} {}), config {}", config_.rig.name, config_.executive.rate_hz,
+                                 domain, config_.dds.loopback ? " (loopback)" : "", active->name, library->table().name, library->table().version,
+                                 config_.hash));
 }
 
 Executive::~Executive() = default;
@@ -122,6 +136,7 @@ std::string Executive::active_controller() const { return names_[active_slot_.lo
 
 int Executive::Run() {
   start_ns_ = MonotonicNowNs();
+  event_log_->SetStart(start_ns_);
   // SIGINT, SIGTERM and SIGHUP go to this thread only: the workers start with them blocked, so no
   // handler ever interrupts the RT thread's sleep or wait.
   sigset_t handled, previous;
@@ -159,7 +174,7 @@ int Executive::Run() {
     const auto safety = static_cast<Safety>(stats_.safety.load());
     if (!notifier.ready_sent() && cycle > 0 && safety == Safety::kOk) {
       notifier.Ready(ServiceStatus());
-      spdlog::info("cycle {}: first good cycle, ready", cycle);
+      event_log_->Report(Severity::kInfo, "ready", cycle, "first good cycle, ready");
     }
     if (notifier.watchdog_usec() > 0 && now >= next_ping) {
       if (cycle != pinged_cycle) notifier.Watchdog();
@@ -176,15 +191,20 @@ int Executive::Run() {
     }
   }
   notifier.Stopping("rig '" + config_.rig.name + "': stopping, safe output applied");
-  if (TerminationRequested()) spdlog::info("signal {} received: driving the rig to its safe output", TerminationSignal().load());
-  if (stop_requested_.load()) spdlog::info("stop command: driving the rig to its safe output");
+  if (TerminationRequested()) {
+    event_log_->Report(Severity::kInfo, "stop", stats_.cycle.load(), fmt::format("signal {} received: driving the rig to its safe output", TerminationSignal().load()));
+  } else if (stop_requested_.load()) {
+    event_log_->Report(Severity::kInfo, "stop", stats_.cycle.load(), "stop command: driving the rig to its safe output");
+  } else {
+    event_log_->Report(Severity::kInfo, "stop", stats_.cycle.load(), fmt::format("duration {} s reached: driving the rig to its safe output", options_.duration_s));
+  }
   stop_.store(true);
   rt_thread.join();
   telemetry_thread.join();
   command_thread.join();
   DrainEvents();
   active_->Deactivate();
-  spdlog::info("stopped after {} cycles ({} overruns)", stats_.cycle.load(), stats_.overruns.load());
+  event_log_->Report(Severity::kInfo, "stopped", stats_.cycle.load(), fmt::format("stopped after {} cycles ({} overruns)", stats_.cycle.load(), stats_.overruns.load()));
   return 0;
 }
 

@@ -64,6 +64,11 @@ void Executive::TelemetryThreadMain() {
     st.stale_cycles = stats_.stale_cycles.load();
     st.telemetry_dropped = ring_.dropped();
     ipc::CopyString(st.config_hash, config_.hash);
+    st.state_decimation = config_.telemetry.publish_state ? static_cast<uint32_t>(decimation) : 0;
+    st.status_period_s = 1e-3 * config_.telemetry.status_period_ms;
+    ipc::CopyString(st.outputs, signal_labels_.outputs);
+    ipc::CopyString(st.inputs, signal_labels_.inputs);
+    st.events = event_log_->count();
     (void)status_writer_->Write(&st);
   };
 
@@ -77,8 +82,8 @@ void Executive::TelemetryThreadMain() {
         uint64_t suppressed = 0;
         if (transitions.Allow("safety", &suppressed)) {
           const std::string note = suppressed > 0 ? " (" + std::to_string(suppressed) + " more transitions not logged)" : "";
-          if (rec.safety == Safety::kOk) spdlog::info("cycle {}: sensor data fresh, controller active{}", rec.cycle, note);
-          else spdlog::warn("cycle {}: {} -> safe output{}", rec.cycle, SafetyName(rec.safety), note);
+          if (rec.safety == Safety::kOk) event_log_->Report(Severity::kInfo, "safety", rec.cycle, "sensor data fresh, controller active" + note);
+          else event_log_->Report(Severity::kWarning, "safety", rec.cycle, std::string(SafetyName(rec.safety)) + " -> safe output" + note);
         }
         last_safety = rec.safety;
       }
@@ -101,7 +106,7 @@ void Executive::TelemetryThreadMain() {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   publish_status("stopped");
-  if (ring_.dropped() > 0) spdlog::warn("telemetry ring dropped {} records", ring_.dropped());
+  if (ring_.dropped() > 0) event_log_->Report(Severity::kWarning, "telemetry", stats_.cycle.load(), fmt::format("telemetry ring dropped {} records", ring_.dropped()));
 }
 
 }  // namespace rotorlab::daemon

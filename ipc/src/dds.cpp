@@ -30,8 +30,21 @@ dds_qos_t* MakeQos(TopicQos qos, int history_depth) {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 32);
       break;
+    case TopicQos::kEvent:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(500));
+      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kEventHistory);
+      // Cyclone keeps for late joiners what the durability service history says (default 1).
+      dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, kEventHistory, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+      break;
   }
   return q;
+}
+
+dds_duration_t Duration(double s) { return static_cast<dds_duration_t>(s * 1e9); }
+
+void ApplyExtras(dds_qos_t* q, QosExtras extras) {
+  if (extras.deadline_s > 0) dds_qset_deadline(q, Duration(extras.deadline_s));
 }
 
 // Topic QoS stays default; what matters is set on each writer and reader.
@@ -81,9 +94,13 @@ DdsEntity& DdsEntity::operator=(DdsEntity&& o) noexcept {
   return *this;
 }
 
-DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos)
+DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, QosExtras extras)
     : topic_(CreateTopic(p, type, topic)) {
-  dds_qos_t* q = MakeQos(qos, qos == TopicQos::kCommand ? 32 : 1);
+  dds_qos_t* q = MakeQos(qos, qos == TopicQos::kCommand ? 32 : qos == TopicQos::kEvent ? kEventHistory : 1);
+  ApplyExtras(q, extras);
+  // Automatic liveliness: Cyclone asserts it for the whole participant, so a killed, stopped or
+  // cut-off daemon stops asserting it and every reader sees its writers go "not alive".
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, Duration(kLivelinessLeaseS));
   const dds_entity_t w = dds_create_writer(p.handle(), topic_.get(), q, nullptr);
   dds_delete_qos(q);
   if (w < 0) Fail(std::string("create writer for ") + topic, w);
@@ -95,9 +112,11 @@ uint32_t DdsWriter::MatchedReaders() const noexcept {
   return dds_get_publication_matched_status(writer_.get(), &status) == DDS_RETCODE_OK ? status.current_count : 0;
 }
 
-DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth)
+DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth,
+                     QosExtras extras)
     : topic_(CreateTopic(p, type, topic)) {
-  dds_qos_t* q = MakeQos(qos, history_depth);
+  dds_qos_t* q = MakeQos(qos, qos == TopicQos::kEvent ? kEventHistory : history_depth);
+  ApplyExtras(q, extras);
   const dds_entity_t r = dds_create_reader(p.handle(), topic_.get(), q, nullptr);
   dds_delete_qos(q);
   if (r < 0) Fail(std::string("create reader for ") + topic, r);
@@ -109,6 +128,23 @@ DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type
   if (condition_ < 0) Fail("create read condition", condition_);
   const dds_return_t rc = dds_waitset_attach(ws, condition_, r);
   if (rc < 0) Fail("attach read condition", rc);
+}
+
+DdsReader::Liveliness DdsReader::PollLiveliness() noexcept {
+  dds_liveliness_changed_status_t st{};
+  Liveliness out;
+  if (dds_get_liveliness_changed_status(reader_.get(), &st) != DDS_RETCODE_OK) return out;
+  // not_alive_count_change counts writers that went alive → not alive since the last poll.
+  if (st.not_alive_count_change > 0) lost_total_ += static_cast<uint64_t>(st.not_alive_count_change);
+  out.alive = st.alive_count;
+  out.not_alive = st.not_alive_count;
+  out.lost_total = lost_total_;
+  return out;
+}
+
+uint64_t DdsReader::DeadlinesMissed() noexcept {
+  dds_requested_deadline_missed_status_t st{};
+  return dds_get_requested_deadline_missed_status(reader_.get(), &st) == DDS_RETCODE_OK ? st.total_count : 0;
 }
 
 bool DdsReader::WaitForData(double timeout_s) noexcept {

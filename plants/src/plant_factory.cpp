@@ -82,4 +82,16 @@ std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantSettings& set
 
 BuiltPlant BuildPlant(std::string_view name, const PlantSettings& settings) { return Build(name, settings); }
 
+std::vector<std::string> OutputLabels(const Plant& plant) {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < plant.num_outputs(); ++i) out.push_back(std::string(plant.output_names()[i]) + "[" + std::string(plant.output_unit(i)) + "]");
+  return out;
+}
+
+std::vector<std::string> InputLabels(const Plant& plant) {
+  std::vector<std::string> out;
+  for (auto name : plant.input_names()) out.push_back(std::string(name) + "[" + std::string(plant.input_unit()) + "]");
+  return out;
+}
+
 }  // namespace rotorlab::plants

@@ -82,6 +82,17 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options);
 int RunList(const ConnectOptions& connect, bool json);
 
 int RunMonitor(const ConnectOptions& connect, const MonitorOptions& options);
+
+/// `rotorlab events [--json]`: the Event history (keep-last 64), then each new event. Exit 0, 2 if
+/// no rig answered within the timeout.
+struct EventsOptions {
+  bool json = false;
+  double seconds = 0.0;  ///< stop after this long (0: until Ctrl-C)
+  uint64_t count = 0;    ///< stop after N events
+};
+int RunEvents(const ConnectOptions& connect, const EventsOptions& options);
+/// The documented JSON line of `rotorlab events --json` (docs/monitoring.md).
+std::string EventJson(const rotorlab_msg_Event& e);
 int RunStatus(const ConnectOptions& connect, bool json);
 
 }  // namespace rotorlab::tools

@@ -1,5 +1,6 @@
 #include "dds_client.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "rotorlab/common/json.hpp"
@@ -48,6 +49,80 @@ std::string ToJson(const StateSample& s) {
       .Key("controller").String(s.controller)
       .EndObject();
   return w.str();
+}
+
+RigWatch::RigWatch(const Connection& c)
+    : reader_(*c.participant, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus, 256, ipc::QosExtras{ipc::kMonitorDeadlineS}),
+      filter_(c.rig_filter) {}
+
+void RigWatch::Seen(const std::string& rig, double period_s, bool stopped) {
+  Rig& r = rigs_[rig];
+  r.last_status = std::chrono::steady_clock::now();
+  if (period_s > 0) r.period_s = period_s;
+  r.stopped = stopped;
+  if (stopped) r.pending_why = "stopped";
+  else if (r.lost) r.back = true;
+}
+
+void RigWatch::NoWriters(const std::string& rig) {
+  auto it = rigs_.find(rig);
+  if (it == rigs_.end()) return;
+  // The daemon's Status writer is gone: deleted by a clean stop (whose last Status said
+  // "stopped"), or no longer alive (Cyclone unregisters a dead writer's instances, and with the
+  // default autodispose the reader sees them disposed, so the instance state does not tell).
+  if (it->second.pending_why.empty()) it->second.pending_why = it->second.stopped ? "stopped" : "liveliness lost";
+}
+
+std::vector<RigWatch::Change> RigWatch::Check() {
+  std::vector<Change> out;
+  const auto now = std::chrono::steady_clock::now();
+  const uint64_t missed = reader_.DeadlinesMissed();
+  const bool deadline_missed = missed > deadlines_missed_;
+  deadlines_missed_ = missed;
+  // With one rig on the topic, the reader's liveliness count is that rig's.
+  const ipc::DdsReader::Liveliness live = reader_.PollLiveliness();
+  const bool none_alive = rigs_.size() == 1 && live.alive == 0;
+  for (auto& [name, r] : rigs_) {
+    const double silent_s = std::chrono::duration<double>(now - r.last_status).count();
+    const double deadline_s = std::min(2.0 * r.period_s, ipc::kMonitorDeadlineS);  // what the daemon offers, at most what we request
+    if (r.lost) {
+      if (r.back) {
+        r.lost = r.back = false;
+        r.pending_why.clear();
+        out.push_back({Change::kBack, name, "", silent_s});
+      }
+      continue;
+    }
+    std::string why = r.pending_why;
+    if (why.empty() && none_alive) why = "liveliness lost";
+    if (why.empty() && silent_s > deadline_s && (deadline_missed || silent_s > ipc::kMonitorDeadlineS)) {
+      char text[64];
+      std::snprintf(text, sizeof text, "no Status within its %.1f s deadline", deadline_s);
+      why = text;
+    }
+    if (why.empty()) continue;
+    r.lost = true;
+    r.back = false;
+    out.push_back({Change::kLost, name, why, silent_s});
+  }
+  return out;
+}
+
+bool RigWatch::lost(const std::string& rig) const {
+  const auto it = rigs_.find(rig);
+  return it != rigs_.end() && it->second.lost;
+}
+
+std::vector<std::string> SplitLabels(const std::string& labels) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start < labels.size()) {
+    size_t comma = labels.find(',', start);
+    if (comma == std::string::npos) comma = labels.size();
+    out.push_back(labels.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
 }
 
 std::string NoAnswerMessage(const char* what, const Connection& c, double timeout_s) {

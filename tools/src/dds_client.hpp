@@ -2,6 +2,8 @@
 // What every `rotorlab` DDS verb shares: where to connect (from --config or flags) and the
 // decoded forms of the topics. Not realtime-safe (a command-line tool).
 
+#include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +39,61 @@ struct StateSample {
 StateSample Decode(const rotorlab_msg_State& s);
 /// The documented JSON line of `rotorlab monitor --json` (docs/cli.md).
 std::string ToJson(const StateSample& s);
+
+/// Whether the daemons behind the Status topic are alive (issue 9, design.md §4). A rig is lost
+/// when DDS says its Status writer is no longer alive (automatic liveliness, lease
+/// ipc::kLivelinessLeaseS: the daemon died, was stopped or the network is cut), when the requested
+/// deadline ipc::kMonitorDeadlineS passes without a Status from it, or when it stopped cleanly.
+/// A lost rig that publishes again is back. Not realtime-safe.
+class RigWatch {
+ public:
+  explicit RigWatch(const Connection& c);
+  struct Change {
+    enum Kind : uint8_t { kLost, kBack } kind;
+    std::string rig;
+    std::string why;        ///< "liveliness lost", "no Status within 1.0 s", "stopped"
+    double silent_s = 0.0;  ///< since its last Status
+  };
+  /// Take the Status samples that arrived, calling on_status(const rotorlab_msg_Status&) for each
+  /// of the watched rig(s); returns the rigs lost or back since the last call.
+  template <typename F>
+  std::vector<Change> Poll(F&& on_status) {
+    reader_.TakeEachWithInfo<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st, const dds_sample_info_t& info) {
+      if (!filter_.empty() && filter_ != st.rig) return;
+      if (info.valid_data) {
+        Seen(st.rig, st.status_period_s, std::string(st.mode) == "stopped");
+        on_status(st);
+      } else if (info.instance_state != DDS_IST_ALIVE) {
+        NoWriters(st.rig);
+      }
+    });
+    return Check();
+  }
+  [[nodiscard]] bool lost(const std::string& rig) const;
+  [[nodiscard]] bool any_seen() const noexcept { return !rigs_.empty(); }
+  ipc::DdsReader& reader() noexcept { return reader_; }
+
+ private:
+  struct Rig {
+    std::chrono::steady_clock::time_point last_status;
+    double period_s = 0.5;
+    bool lost = false;
+    bool stopped = false;
+    bool back = false;        // a Status arrived while lost
+    std::string pending_why;  // set when DDS or the rig said so; reported at the next Check
+  };
+  void Seen(const std::string& rig, double period_s, bool stopped);
+  void NoWriters(const std::string& rig);
+  std::vector<Change> Check();
+
+  ipc::DdsReader reader_;
+  std::string filter_;
+  std::map<std::string, Rig> rigs_;
+  uint64_t deadlines_missed_ = 0;
+};
+
+/// A Status label list, "az[rad],el[rad]" → {"az[rad]", "el[rad]"}.
+std::vector<std::string> SplitLabels(const std::string& labels);
 
 /// "no State from rig 'x' on DDS domain N within T s — is rotorlabd running?"
 std::string NoAnswerMessage(const char* what, const Connection& c, double timeout_s);

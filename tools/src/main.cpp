@@ -42,6 +42,13 @@ int main(int argc, char** argv) {
   add_connect(list);
   list->add_flag("--json", list_json, "print as a JSON array");
 
+  rotorlab::tools::EventsOptions events;
+  auto* ev = app.add_subcommand("events", "the rig's event log: the recent history, then each event as it happens");
+  add_connect(ev);
+  ev->add_flag("--json", events.json, "print events as JSON lines");
+  ev->add_option("--seconds", events.seconds, "exit after this many seconds")->check(CLI::NonNegativeNumber);
+  ev->add_option("--count", events.count, "exit after N events")->check(CLI::NonNegativeNumber);
+
   bool status_json = false;
   auto* status = app.add_subcommand("status", "print the rig's Status once");
   add_connect(status);
@@ -141,6 +148,7 @@ int main(int argc, char** argv) {
     if (plot->parsed()) return rotorlab::tools::RunPlot(plot_csv, plot_out);
     if (list->parsed()) return rotorlab::tools::RunList(connect, list_json);
     if (status->parsed()) return rotorlab::tools::RunStatus(connect, status_json);
+    if (ev->parsed()) return rotorlab::tools::RunEvents(connect, events);
     if (timing_reset_cmd->parsed()) return rotorlab::tools::RunCommand(connect, timing_reset);
     cmd.json = cmd_json;
     if (swap->parsed()) {

@@ -21,7 +21,7 @@ struct Trace {
 };
 
 // A text strip chart of the last `window_s` seconds of the first two outputs and references.
-void DrawChart(const std::deque<Trace>& trace, double window_s, std::string& out) {
+void DrawChart(const std::deque<Trace>& trace, double window_s, const std::vector<std::string>& names, std::string& out) {
   constexpr int kRows = 14, kCols = 72;
   if (trace.empty()) return;
   double lo = 1e300, hi = -1e300;
@@ -57,12 +57,13 @@ void DrawChart(const std::deque<Trace>& trace, double window_s, std::string& out
     std::snprintf(label, sizeof label, "%7.3f |", v);
     out += label + grid[row] + "\n";
   }
-  std::snprintf(label, sizeof label, "%7s +", "rad");
+  std::snprintf(label, sizeof label, "%7s +", "");
   out += label + std::string(kCols, '-') + "\n";
   char axis[256];
   std::snprintf(axis, sizeof axis, "         %-8.1f s%*s%8.1f s\n", t_end - window_s, kCols - 20, "", t_end);
   out += axis;
-  out += "         a = azimuth, e = elevation, '.' / ':' = their references\n";
+  auto name = [&](size_t i) { return i < names.size() ? names[i] : "y" + std::to_string(i); };
+  out += "         a = " + name(0) + ", e = " + name(1) + ", '.' / ':' = their references\n";
 }
 
 }  // namespace
@@ -70,7 +71,7 @@ void DrawChart(const std::deque<Trace>& trace, double window_s, std::string& out
 int RunMonitor(const ConnectOptions& connect, const MonitorOptions& opts) {
   Connection c = Connect(connect);
   ipc::DdsReader state(*c.participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kState);
-  ipc::DdsReader status(*c.participant, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
+  RigWatch watch(c);
   InstallTerminationHandler();
 
   const bool live = !opts.json && isatty(STDOUT_FILENO) != 0;
@@ -78,11 +79,14 @@ int RunMonitor(const ConnectOptions& connect, const MonitorOptions& opts) {
   auto last_sample_at = started;
   auto last_draw = started - std::chrono::seconds(1);
   uint64_t printed = 0, received = 0, lost = 0, last_cycle = 0;
-  uint64_t decimation = 0;
+  uint64_t decimation = 0;  // from Status when it says; else the smallest cycle step seen
+  bool decimation_known = false;
   StateSample latest;
   bool have_latest = false;
-  std::string safety = "?", rt_summary, mode = "?";
-  uint64_t overruns = 0;
+  rotorlab_msg_Status st{};
+  bool have_status = false;
+  std::string lost_banner;  // non-empty while the rig is lost
+  std::vector<std::string> y_names, u_names;
   std::deque<Trace> trace;
   constexpr double kWindowS = 30.0;
 
@@ -95,14 +99,35 @@ int RunMonitor(const ConnectOptions& connect, const MonitorOptions& opts) {
       return 2;
     }
     state.WaitForData(0.1);
+    for (const auto& change : watch.Poll([&](const rotorlab_msg_Status& m) {
+           st = m;
+           have_status = true;
+           if (m.state_decimation > 0) {
+             decimation = m.state_decimation;
+             decimation_known = true;
+           }
+           y_names = SplitLabels(m.outputs);
+           u_names = SplitLabels(m.inputs);
+         })) {
+      // Reported at once, on stderr, in every mode: a script following --json sees it too.
+      if (change.kind == RigWatch::Change::kLost) {
+        char text[256];
+        std::snprintf(text, sizeof text, "rig '%s' LOST: %s (last Status %.2f s ago)", change.rig.c_str(), change.why.c_str(), change.silent_s);
+        lost_banner = text;
+        std::fprintf(stderr, "rotorlab monitor: %s\n", text);
+      } else {
+        lost_banner.clear();
+        std::fprintf(stderr, "rotorlab monitor: rig '%s' is back\n", change.rig.c_str());
+      }
+    }
     bool done = false;
     state.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& m) {
       if (done || (!c.rig_filter.empty() && c.rig_filter != m.rig)) return;
       StateSample s = Decode(m);
       if (received > 0 && s.cycle > last_cycle) {
         const uint64_t step = s.cycle - last_cycle;
-        if (decimation == 0 || step < decimation) decimation = step;
-        lost += step / decimation - 1;
+        if (!decimation_known && (decimation == 0 || step < decimation)) decimation = step;
+        if (decimation > 0) lost += step / decimation - 1;
       }
       last_cycle = s.cycle;
       ++received;
@@ -119,13 +144,6 @@ int RunMonitor(const ConnectOptions& connect, const MonitorOptions& opts) {
       have_latest = true;
     });
     while (!trace.empty() && trace.front().t < trace.back().t - kWindowS) trace.pop_front();
-    status.TakeEach<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st) {
-      if (!c.rig_filter.empty() && c.rig_filter != st.rig) return;
-      safety = st.safety;
-      rt_summary = st.rt;
-      mode = st.mode;
-      overruns = st.timing.overruns;
-    });
     if (opts.json) {
       std::fflush(stdout);
       if (done) break;
@@ -138,31 +156,61 @@ int RunMonitor(const ConnectOptions& connect, const MonitorOptions& opts) {
     last_draw = now;
     const auto& s = latest;
     auto at = [](const std::vector<double>& v, size_t i) { return i < v.size() ? v[i] : NAN; };
+    auto name = [](const std::vector<std::string>& names, const char* prefix, size_t i) { return i < names.size() ? names[i] : prefix + std::to_string(i); };
+    const std::string safety = have_status ? st.safety : "?";
     char line[512];
     if (live) {
       std::string screen = "\033[H\033[2J";
+      if (!lost_banner.empty()) screen += "\033[1;31m  " + lost_banner + "\033[0m\n";
       std::snprintf(line, sizeof line, "rotorlab monitor  rig %s  controller %s  mode %s  safety %s\n", s.rig.c_str(), s.controller.c_str(),
-                    mode.c_str(), safety.c_str());
+                    have_status ? st.mode : "?", safety.c_str());
       screen += line;
-      std::snprintf(line, sizeof line, "t = %.2f s  cycle %llu  State received %llu, lost %llu  overruns %llu\n\n", s.t,
-                    static_cast<unsigned long long>(s.cycle), static_cast<unsigned long long>(received), static_cast<unsigned long long>(lost),
-                    static_cast<unsigned long long>(overruns));
+      if (have_status) {
+        std::snprintf(line, sizeof line, "params v%llu  swaps %llu (%llu rolled back)%s%s%s%s\n", static_cast<unsigned long long>(st.param_version),
+                      static_cast<unsigned long long>(st.swaps), static_cast<unsigned long long>(st.rollbacks), st.candidate[0] ? "  in shadow: " : "",
+                      st.candidate, st.fault[0] ? "  last fault: " : "", st.fault);
+        screen += line;
+      }
+      std::snprintf(line, sizeof line, "t = %.2f s  cycle %llu  State received %llu, lost %llu\n\n", s.t, static_cast<unsigned long long>(s.cycle),
+                    static_cast<unsigned long long>(received), static_cast<unsigned long long>(lost));
       screen += line;
-      screen += "              measured     reference    error\n";
-      std::snprintf(line, sizeof line, "  azimuth    %+9.4f rad %+9.4f rad %+9.4f rad\n", at(s.y, 0), at(s.r, 0), at(s.r, 0) - at(s.y, 0));
-      screen += line;
-      std::snprintf(line, sizeof line, "  elevation  %+9.4f rad %+9.4f rad %+9.4f rad\n", at(s.y, 1), at(s.r, 1), at(s.r, 1) - at(s.y, 1));
-      screen += line;
-      std::snprintf(line, sizeof line, "  inputs     main %+7.4f   tail %+7.4f   (drive units, |u| <= 1)\n\n", at(s.u, 0), at(s.u, 1));
-      screen += line;
-      DrawChart(trace, kWindowS, screen);
-      screen += "\n  RT: " + rt_summary + "\n  Ctrl-C to quit\n";
+      screen += "  output           measured     reference    error\n";
+      for (size_t i = 0; i < s.y.size(); ++i) {
+        std::snprintf(line, sizeof line, "  %-14s %+11.4f  %+11.4f  %+11.4f\n", name(y_names, "y", i).c_str(), at(s.y, i), at(s.r, i), at(s.r, i) - at(s.y, i));
+        screen += line;
+      }
+      screen += "  input\n";
+      for (size_t i = 0; i < s.u.size(); ++i) {
+        std::snprintf(line, sizeof line, "  %-22s %+9.4f\n", name(u_names, "u", i).c_str(), at(s.u, i));
+        screen += line;
+      }
+      screen += "\n";
+      DrawChart(trace, kWindowS, y_names, screen);
+      if (have_status) {
+        std::snprintf(line, sizeof line,
+                      "\n  timing [us]   wake p99 %.1f max %.1f   cycle p99 %.1f max %.1f   controller p99 %.1f\n"
+                      "  overruns %llu  missed %llu  stale cycles %llu  telemetry dropped %llu  events %llu\n",
+                      st.timing.wake_latency_us.p99, st.timing.wake_latency_us.max, st.timing.cycle_time_us.p99, st.timing.cycle_time_us.max,
+                      st.timing.controller_time_us.p99, static_cast<unsigned long long>(st.timing.overruns),
+                      static_cast<unsigned long long>(st.timing.missed), static_cast<unsigned long long>(st.stale_cycles),
+                      static_cast<unsigned long long>(st.telemetry_dropped), static_cast<unsigned long long>(st.events));
+        screen += line;
+        screen += std::string("  RT: ") + st.rt + "\n";
+      }
+      screen += "  Ctrl-C to quit\n";
       std::fputs(screen.c_str(), stdout);
     } else {
-      std::snprintf(line, sizeof line, "t=%8.2f s cycle=%llu az=%+.4f el=%+.4f r=(%+.3f, %+.3f) u=(%+.4f, %+.4f) %s safety=%s\n", s.t,
-                    static_cast<unsigned long long>(s.cycle), at(s.y, 0), at(s.y, 1), at(s.r, 0), at(s.r, 1), at(s.u, 0), at(s.u, 1),
-                    s.controller.c_str(), safety.c_str());
-      std::fputs(line, stdout);
+      std::string text = "t=" + std::to_string(s.t) + " s cycle=" + std::to_string(s.cycle);
+      for (size_t i = 0; i < s.y.size(); ++i) {
+        std::snprintf(line, sizeof line, " %s=%+.4f(r %+.3f)", name(y_names, "y", i).c_str(), at(s.y, i), at(s.r, i));
+        text += line;
+      }
+      for (size_t i = 0; i < s.u.size(); ++i) {
+        std::snprintf(line, sizeof line, " %s=%+.4f", name(u_names, "u", i).c_str(), at(s.u, i));
+        text += line;
+      }
+      text += " " + s.controller + " safety=" + safety + (lost_banner.empty() ? "" : " LOST") + "\n";
+      std::fputs(text.c_str(), stdout);
     }
     std::fflush(stdout);
     if (done) break;

@@ -29,12 +29,11 @@ Names NamesFor(const ConnectOptions& connect) {
   const auto d = config::LoadDeployment(connect.config_path);
   n.decimation = d.telemetry.state_decimation;
   const auto plant = plants::MakeDeploymentPlant(d);
-  for (size_t i = 0; i < plant->num_outputs(); ++i) {
-    const std::string name(plant->output_names()[i]), unit(plant->output_unit(i));
-    n.y.push_back("y_" + name + "[" + unit + "]");
-    n.r.push_back("r_" + name + "[" + unit + "]");
+  for (const auto& label : plants::OutputLabels(*plant)) {
+    n.y.push_back("y_" + label);
+    n.r.push_back("r_" + label);
   }
-  for (auto name : plant->input_names()) n.u.push_back("u_" + std::string(name) + "[" + std::string(plant->input_unit()) + "]");
+  for (const auto& label : plants::InputLabels(*plant)) n.u.push_back("u_" + label);
   return n;
 }
 

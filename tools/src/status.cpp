@@ -60,7 +60,13 @@ int RunStatus(const ConnectOptions& connect, bool json) {
         .Key("stale_cycles").Unsigned(s.stale_cycles)
         .Key("telemetry_dropped").Unsigned(s.telemetry_dropped)
         .Key("config_hash").String(s.config_hash)
-        .EndObject();
+        .Key("state_decimation").Unsigned(s.state_decimation)
+        .Key("status_period_s").Number(s.status_period_s)
+        .Key("outputs").BeginArray();
+    for (const auto& label : SplitLabels(s.outputs)) w.String(label);
+    w.EndArray().Key("inputs").BeginArray();
+    for (const auto& label : SplitLabels(s.inputs)) w.String(label);
+    w.EndArray().Key("events").Unsigned(s.events).EndObject();
     std::printf("%s\n", w.str().c_str());
     return 0;
   }
@@ -82,6 +88,8 @@ int RunStatus(const ConnectOptions& connect, bool json) {
   row("sample age", s.timing.sample_age_us);
   row("controller", s.timing.controller_time_us);
   row("cycle", s.timing.cycle_time_us);
+  std::printf("signals      y: %s   u: %s\ntelemetry    State every %u cycles, Status every %.2f s, %llu events\n", s.outputs, s.inputs, s.state_decimation,
+              s.status_period_s, static_cast<unsigned long long>(s.events));
   std::printf("sensor       %llu samples, %llu stale cycles\ntelemetry    %llu records dropped\nconfig hash  %s\n",
               static_cast<unsigned long long>(s.sensor_samples), static_cast<unsigned long long>(s.stale_cycles),
               static_cast<unsigned long long>(s.telemetry_dropped), s.config_hash);

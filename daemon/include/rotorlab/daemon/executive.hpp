@@ -31,6 +31,7 @@
 
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/daemon/command_codes.hpp"
+#include "rotorlab/daemon/event_log.hpp"
 #include "rotorlab/daemon/plugin_host.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
 #include "rotorlab/ipc/dds.hpp"
@@ -84,6 +85,9 @@ class Executive {
   [[nodiscard]] const LoopTiming& timing() const noexcept { return timing_; }
   /// Name of the active controller (non-RT; for tests and Status).
   [[nodiscard]] std::string active_controller() const;
+
+  /// Events published so far (tests).
+  [[nodiscard]] uint64_t events_published() const { return event_log_->count(); }
 
   /// The STATUS= line for systemd: rig, active controller, cycle, safety state (non-RT).
   [[nodiscard]] std::string ServiceStatus() const;
@@ -179,6 +183,11 @@ class Executive {
   std::unique_ptr<ipc::DdsWriter> status_writer_;
   std::unique_ptr<ipc::DdsReader> command_reader_;
   std::unique_ptr<ipc::DdsWriter> reply_writer_;
+  std::unique_ptr<ipc::DdsWriter> event_writer_;
+  std::unique_ptr<EventLog> event_log_;
+  struct SignalLabels {
+    std::string outputs, inputs;  // "az[rad],el[rad]" for Status
+  } signal_labels_;
 
   TelemetryRing ring_;
   LoopStats stats_;

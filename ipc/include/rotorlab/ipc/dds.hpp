@@ -17,6 +17,15 @@ inline constexpr const char* kStateTopic = "rotorlab_State";
 inline constexpr const char* kStatusTopic = "rotorlab_Status";
 inline constexpr const char* kCommandTopic = "rotorlab_Command";
 inline constexpr const char* kCommandReplyTopic = "rotorlab_CommandReply";
+inline constexpr const char* kEventTopic = "rotorlab_Event";
+
+/// Every writer offers automatic liveliness with this lease: a daemon that dies, stops or becomes
+/// unreachable is reported "not alive" by its readers within it (design.md §4, issue 9).
+inline constexpr double kLivelinessLeaseS = 0.5;
+/// What a monitor requests of Status: the daemon offers twice its status period, at most this.
+inline constexpr double kMonitorDeadlineS = 1.0;
+/// Event history a late joiner gets (keep-last, transient-local).
+inline constexpr int kEventHistory = 64;
 
 /// Cyclone configuration restricted to loopback: interface lo, no multicast, peer 127.0.0.1
 /// (design.md §8). Used by tests and the demo; ids are per participant index on the host.
@@ -42,6 +51,12 @@ enum class TopicQos : uint8_t {
   kStateLossless,  ///< reliable, keep-all: every State reaches every reader, a slow reader slows the writer (experiments)
   kStatus,  ///< reliable, transient-local, keep-last 1 (late joiners get the latest)
   kCommand, ///< reliable, volatile, keep-last 32 (commands and their replies: none lost, none replayed to late joiners)
+  kEvent,   ///< reliable, transient-local, keep-last kEventHistory (late joiners get the recent history)
+};
+
+/// Per-entity additions to a TopicQos.
+struct QosExtras {
+  double deadline_s = 0.0;  ///< writer: offered, reader: requested deadline; 0 = none (infinite)
 };
 
 /// An entity handle deleted on destruction.
@@ -62,7 +77,7 @@ class DdsEntity {
 
 class DdsWriter {
  public:
-  DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos);
+  DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, QosExtras extras = {});
   /// Not realtime-safe (serialization, sockets). Returns false on a DDS error.
   bool Write(const void* sample) noexcept { return dds_write(writer_.get(), sample) >= 0; }
   /// Readers currently matched (discovered and compatible). Not realtime-safe.
@@ -75,7 +90,8 @@ class DdsWriter {
 
 class DdsReader {
  public:
-  DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth = 256);
+  DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, int history_depth = 256,
+            QosExtras extras = {});
 
   /// Block until data is available or timeout_s passes. True if data is available.
   bool WaitForData(double timeout_s) noexcept;
@@ -101,9 +117,41 @@ class DdsReader {
     }
     return count;
   }
+  /// Like TakeEach, but also for samples without data (an instance disposed, or left without
+  /// alive writers: only its key fields are set): f(const T&, const dds_sample_info_t&).
+  template <typename T, typename F>
+  size_t TakeEachWithInfo(F&& f) {
+    constexpr int kBatch = 64;
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    size_t count = 0;
+    while (true) {
+      const dds_return_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
+      if (n <= 0) break;
+      for (int i = 0; i < n; ++i) {
+        f(*static_cast<const T*>(samples[i]), infos[i]);
+        ++count;
+      }
+      dds_return_loan(reader_.get(), samples, n);
+      if (n < kBatch) break;
+    }
+    return count;
+  }
   [[nodiscard]] dds_entity_t handle() const noexcept { return reader_.get(); }
 
+  /// Writers of this topic currently alive (liveliness), and how often one was lost so far.
+  struct Liveliness {
+    uint32_t alive = 0;
+    uint32_t not_alive = 0;
+    uint64_t lost_total = 0;  ///< alive → not alive transitions since the reader was created
+  };
+  /// Not realtime-safe. Reads (and resets the "changed" flag of) Cyclone's liveliness status.
+  [[nodiscard]] Liveliness PollLiveliness() noexcept;
+  /// Requested deadlines missed so far (a writer that stopped writing, alive or not).
+  [[nodiscard]] uint64_t DeadlinesMissed() noexcept;
+
  private:
+  uint64_t lost_total_ = 0;
   DdsEntity topic_;
   DdsEntity reader_;
   DdsEntity waitset_;

@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
+#include <vector>
 #include <string_view>
 
 #include "rotorlab/common/result.hpp"
@@ -101,5 +103,10 @@ class NamedPlant : public Plant {
     }
   }
 };
+
+/// "name[unit]" of every output ("az[rad]", …) and input ("main[drive units]", …): the labels of
+/// record headers, Status and the monitors. Not realtime-safe.
+std::vector<std::string> OutputLabels(const Plant& plant);
+std::vector<std::string> InputLabels(const Plant& plant);
 
 }  // namespace rotorlab::plants
