@@ -42,6 +42,12 @@ TEST(Record, ListRecordAndPlotALiveRig) {
   EXPECT_GT(table.rows.size(), 200U);  // State at 100 Hz for 3 s
   for (size_t k = 1; k < table.rows.size(); ++k) ASSERT_EQ(table.rows[k][1] - table.rows[k - 1][1], 10.0) << "every 10th cycle, none missing";
 
+  // Without the deployment file: the labels and the decimation come from the rig's Status.
+  const auto [rc_bare, bare_out] = rotorlab::testing::RunCapture(
+      {kBin + "/rotorlab", "record", "--domain", std::to_string(kDomain), "--loopback", "--rig", rig, "--out", dir + "/bare.csv", "--seconds", "1"}, dir + "/b", 30.0);
+  EXPECT_EQ(rc_bare, 0) << ChildProcess::ReadFile(dir + "/b.err");
+  EXPECT_EQ(rotorlab::ReadCsv(dir + "/bare.csv", {"controller"}).columns, expected);
+
   const auto [rc_plot, plot_out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "plot", dir + "/rec.csv"}, dir + "/p", 60.0);
   EXPECT_EQ(rc_plot, 0) << ChildProcess::ReadFile(dir + "/p.err");
   EXPECT_TRUE(std::filesystem::exists(dir + "/outputs.png"));

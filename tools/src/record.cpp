@@ -45,10 +45,31 @@ std::string Column(const std::vector<std::string>& names, const char* prefix, si
 
 int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
   InstallTerminationHandler();  // Ctrl-C ends the record cleanly, everything received kept
-  const Names names = NamesFor(connect);
+  Names names = NamesFor(connect);
   Connection c = Connect(connect);
   // Best effort, deep: matches the daemon's State writer whether or not it is lossless.
   ipc::DdsReader reader(*c.participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kState, 1 << 14);
+  if (connect.config_path.empty()) {
+    // No deployment file: the names, units and decimation from the rig's Status (transient-local,
+    // so it arrives at once if the rig runs); without one, y0…, u0… and the inferred decimation.
+    ipc::DdsReader status(*c.participant, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::min(connect.timeout_s, 2.0));
+    bool found = false;
+    while (!found && std::chrono::steady_clock::now() < until) {
+      status.WaitForData(0.1);
+      status.TakeEach<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st) {
+        if (found || (!c.rig_filter.empty() && c.rig_filter != st.rig)) return;
+        for (const auto& label : SplitLabels(st.outputs)) {
+          names.y.push_back("y_" + label);
+          names.r.push_back("r_" + label);
+        }
+        for (const auto& label : SplitLabels(st.inputs)) names.u.push_back("u_" + label);
+        names.decimation = static_cast<int>(st.state_decimation);
+        c.rig_filter = st.rig;  // several rigs on the domain: record the first that answered
+        found = true;
+      });
+    }
+  }
   std::ofstream out(options.out);
   if (!out) {
     std::fprintf(stderr, "rotorlab record: cannot write %s\n", options.out.c_str());
