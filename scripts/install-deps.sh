@@ -15,6 +15,7 @@ packages=(
   rt-tests stress-ng util-linux
   octave octave-control
   gnuplot-nox
+  iproute2 tshark
 )
 
 sudo_cmd=()

@@ -81,6 +81,9 @@ rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_
 rotorlab_integration_test(integration_service SOURCES integration/service_test.cpp)
 rotorlab_integration_test(integration_record SOURCES integration/record_test.cpp)
 rotorlab_integration_test(integration_monitoring SOURCES integration/monitoring_test.cpp)
+# A monitor in one network namespace, the rig in another, RTPS on the veth between (issue 9).
+add_test(NAME integration_netns_rtps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/netns_rtps.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 120)
 
 # The systemd units of a staged install, verified by systemd-analyze (issue 8).
 find_program(SYSTEMD_ANALYZE systemd-analyze)

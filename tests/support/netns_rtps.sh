@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Remote monitors (issue 9): two network namespaces joined by a veth pair, the whole rig (iceoryx
+# RouDi outside, rotorlab-sim and rotorlabd inside "rig"), a monitor in "lab" that receives State
+# over the veth, and the traffic on the wire captured there and decoded by tshark as RTPS.
+# Usage: netns_rtps.sh BUILD_DIR SOURCE_DIR. Needs root (ip netns), iproute2 and tshark.
+set -euo pipefail
+build=$1
+src=$2
+bin=$build/bin
+tag=$$
+ns_rig=rl-rig-$tag
+ns_lab=rl-lab-$tag
+if_rig=rlr$tag
+if_lab=rll$tag
+domain=66
+work=$(mktemp -d /tmp/rotorlab-netns.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  sleep 0.5
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  ip netns del "$ns_rig" 2>/dev/null || true
+  ip netns del "$ns_lab" 2>/dev/null || true
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; for f in "$work"/*.err; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
+
+for tool in ip tshark; do command -v $tool >/dev/null || fail "$tool not installed (scripts/install-deps.sh)"; done
+ip netns add "$ns_rig" || fail "cannot create a network namespace (needs root / CAP_SYS_ADMIN)"
+ip netns add "$ns_lab"
+ip link add "$if_rig" type veth peer name "$if_lab"
+ip link set "$if_rig" netns "$ns_rig"
+ip link set "$if_lab" netns "$ns_lab"
+ip -n "$ns_rig" addr add 10.77.0.1/24 dev "$if_rig"
+ip -n "$ns_lab" addr add 10.77.0.2/24 dev "$if_lab"
+for ns in "$ns_rig" "$ns_lab"; do ip -n "$ns" link set lo up; done
+ip -n "$ns_rig" link set "$if_rig" up
+ip -n "$ns_lab" link set "$if_lab" up
+
+# Each side's Cyclone configuration: its veth, unicast discovery to the other side's address
+# (what a lab whose switches drop multicast does; docs/monitoring.md).
+cyclone() { # interface peer
+  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"$2\"/></Peers></Discovery></Domain></CycloneDDS>"
+}
+rig=netns-$tag
+sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = $domain/" -e "s/loopback = true/loopback = false/" \
+  "$src/config/trms-sim.toml" > "$work/rig.toml"
+grep -q "loopback = false" "$work/rig.toml" || fail "could not switch the deployment off loopback DDS"
+
+in_rig() { ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(cyclone "$if_rig" 10.77.0.2)" "$@"; }
+in_lab() { ip netns exec "$ns_lab" env CYCLONEDDS_URI="$(cyclone "$if_lab" 10.77.0.1)" "$@"; }
+
+# The capture first, so that discovery is on it too.
+ip netns exec "$ns_lab" tshark -q -i "$if_lab" -f udp -w "$work/wire.pcapng" > "$work/tshark.out" 2> "$work/tshark.err" &
+pids+=($!)
+for _ in $(seq 100); do grep -q "Capturing on" "$work/tshark.err" 2>/dev/null && break; sleep 0.1; done
+grep -q "Capturing on" "$work/tshark.err" || fail "tshark did not start capturing"
+
+in_rig "$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
+pids+=($!)
+in_rig "$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
+pids+=($!)
+
+# The monitor knows only the domain and the rig name: everything else comes over the wire.
+in_lab "$bin/rotorlab" monitor --domain $domain --rig "$rig" --json --count 100 --timeout 20 > "$work/monitor.out" 2> "$work/monitor.err" \
+  || fail "the monitor in the other namespace got no State"
+received=$(grep -c '"cycle":' "$work/monitor.out")
+[ "$received" -eq 100 ] || fail "expected 100 State samples, got $received"
+grep -q "\"rig\":\"$rig\"" "$work/monitor.out" || fail "State of another rig"
+sleep 0.5
+kill -INT "${pids[0]}"; wait "${pids[0]}" 2>/dev/null || true
+
+rtps_packets=$(tshark -r "$work/wire.pcapng" -Y rtps 2>/dev/null | wc -l)
+all_packets=$(tshark -r "$work/wire.pcapng" 2>/dev/null | wc -l)
+# SEDP (the built-in publications writer, 0x3c2) announcing the daemon's State writer, and DATA of
+# user writers from the rig's address, which tshark attributes to their topics from that discovery.
+announced=$(tshark -r "$work/wire.pcapng" -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId == 0x000003c2 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
+state_data=$(tshark -r "$work/wire.pcapng" -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId.entityKind == 0x02 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
+echo "[ figure ] monitor in $ns_lab received $received State samples from rotorlabd in $ns_rig"
+echo "[ figure ] captured $all_packets UDP packets on $if_lab, $rtps_packets decoded as RTPS; $announced SEDP announcements of rotorlab_State; $state_data DATA packets of rotorlab_State from the rig"
+[ "$all_packets" -gt 0 ] && [ "$rtps_packets" -eq "$all_packets" ] || fail "not every UDP packet on the veth decodes as RTPS"
+[ "$announced" -gt 0 ] || fail "no SEDP announcement of rotorlab_State"
+[ "$state_data" -ge "$received" ] || fail "fewer rotorlab_State DATA packets on the wire than State samples received"
+echo "PASS"
