@@ -26,7 +26,9 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
     for (const auto& l : labels) out += (out.empty() ? "" : ",") + l;
     return out;
   };
-  signal_labels_ = {join(plants::OutputLabels(*plant_)), join(plants::InputLabels(*plant_))};
+  std::vector<std::string> controller_names;
+  for (const auto& c : config_.controllers) controller_names.push_back(c.name);
+  signal_labels_ = {join(plants::OutputLabels(*plant_)), join(plants::InputLabels(*plant_)), join(controller_names)};
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);
   std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros

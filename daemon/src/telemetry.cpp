@@ -69,6 +69,7 @@ void Executive::TelemetryThreadMain() {
     ipc::CopyString(st.outputs, signal_labels_.outputs);
     ipc::CopyString(st.inputs, signal_labels_.inputs);
     st.events = event_log_->count();
+    ipc::CopyString(st.controllers, signal_labels_.controllers);
     (void)status_writer_->Write(&st);
   };
 

@@ -1,25 +1,13 @@
 // Commands to a rig over DDS (design.md §4): publish one Command, wait for the CommandReply with
-// the same client and id. `rotorlab timing reset` today; the hot-swap issue adds swap, set, stop.
-#include <unistd.h>
-
+// the same client and id (swap, shadow, set reference, params, reset, stop, timing reset).
 #include <chrono>
 #include <cstdio>
-#include <random>
 #include <thread>
 
 #include "commands.hpp"
 #include "rotorlab/common/json.hpp"
 
 namespace rotorlab::tools {
-namespace {
-
-std::string ClientName() {
-  char host[64] = "host";
-  gethostname(host, sizeof host - 1);
-  return std::string(host) + ":" + std::to_string(getpid()) + ":rotorlab";
-}
-
-}  // namespace
 
 int RunCommand(const ConnectOptions& connect, const CommandOptions& command) {
   Connection c = Connect(connect);
@@ -27,36 +15,25 @@ int RunCommand(const ConnectOptions& connect, const CommandOptions& command) {
     std::fprintf(stderr, "rotorlab: which rig? give --rig NAME or -c DEPLOYMENT\n");
     return 1;
   }
-  ipc::DdsWriter writer(*c.participant, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand);
-  ipc::DdsReader replies(*c.participant, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand);
+  CommandChannel channel(c, "rotorlab");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(connect.timeout_s);
   // A reliable writer delivers only to readers it has discovered: wait for the daemon's.
-  while (writer.MatchedReaders() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  if (writer.MatchedReaders() == 0) {
+  while (channel.matched() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (channel.matched() == 0) {
     std::fprintf(stderr, "rotorlab %s: %s\n", command.verb.c_str(), NoAnswerMessage("command reader", c, connect.timeout_s).c_str());
     return 2;
   }
-  rotorlab_msg_Command cmd{};
-  ipc::CopyString(cmd.rig, c.rig_filter);
-  const std::string client = ClientName();
-  ipc::CopyString(cmd.client, client);
-  cmd.id = std::random_device{}() | (static_cast<uint64_t>(std::random_device{}()) << 32);
-  ipc::CopyString(cmd.verb, command.verb);
-  ipc::CopyString(cmd.target, command.target);
-  std::vector<double> values = command.values;
-  ipc::BindSequence(cmd.values, values.data(), static_cast<uint32_t>(values.size()));
-  cmd.ramp_s = command.ramp_s;
-  ipc::CopyString(cmd.text, command.text);
-  if (!writer.Write(&cmd)) {
+  const uint64_t id = channel.Send(c.rig_filter, command.verb, command.target, command.values, command.ramp_s, command.text);
+  if (id == 0) {
     std::fprintf(stderr, "rotorlab %s: DDS write failed\n", command.verb.c_str());
     return 1;
   }
   bool answered = false;
   rotorlab_msg_CommandReply reply{};
   while (!answered && std::chrono::steady_clock::now() < deadline) {
-    replies.WaitForData(0.1);
-    replies.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
-      if (r.id == cmd.id && client == r.client) {
+    channel.WaitForReply(0.1);
+    channel.TakeReplies([&](const rotorlab_msg_CommandReply& r) {
+      if (r.id == id) {
         reply = r;
         answered = true;
       }

@@ -94,5 +94,7 @@ int RunEvents(const ConnectOptions& connect, const EventsOptions& options);
 /// The documented JSON line of `rotorlab events --json` (docs/monitoring.md).
 std::string EventJson(const rotorlab_msg_Event& e);
 int RunStatus(const ConnectOptions& connect, bool json);
+/// The documented JSON object of `rotorlab status --json` (docs/cli.md), also sent by `rotorlab web`.
+std::string StatusJson(const rotorlab_msg_Status& s);
 
 }  // namespace rotorlab::tools

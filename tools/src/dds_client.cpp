@@ -1,7 +1,10 @@
 #include "dds_client.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <random>
 
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/config/deployment.hpp"
@@ -123,6 +126,29 @@ std::vector<std::string> SplitLabels(const std::string& labels) {
     start = comma + 1;
   }
   return out;
+}
+
+CommandChannel::CommandChannel(const Connection& c, const std::string& tool)
+    : writer_(*c.participant, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand),
+      replies_(*c.participant, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand) {
+  char host[64] = "host";
+  gethostname(host, sizeof host - 1);
+  client_ = std::string(host) + ":" + std::to_string(getpid()) + ":" + tool;
+}
+
+uint64_t CommandChannel::Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values,
+                              double ramp_s, const std::string& text) {
+  rotorlab_msg_Command cmd{};
+  ipc::CopyString(cmd.rig, rig);
+  ipc::CopyString(cmd.client, client_);
+  cmd.id = std::random_device{}() | (static_cast<uint64_t>(std::random_device{}()) << 32);
+  if (cmd.id == 0) cmd.id = 1;
+  ipc::CopyString(cmd.verb, verb);
+  ipc::CopyString(cmd.target, target);
+  ipc::BindSequence(cmd.values, values.data(), static_cast<uint32_t>(values.size()));
+  cmd.ramp_s = ramp_s;
+  ipc::CopyString(cmd.text, text);
+  return writer_.Write(&cmd) ? cmd.id : 0;
 }
 
 std::string NoAnswerMessage(const char* what, const Connection& c, double timeout_s) {

@@ -92,6 +92,33 @@ class RigWatch {
   uint64_t deadlines_missed_ = 0;
 };
 
+/// The Command writer and CommandReply reader of one client (`rotorlab` verbs, the web bridge).
+/// Each Send gets a fresh random id; replies are matched by client name and id. Not realtime-safe.
+class CommandChannel {
+ public:
+  /// `tool` names the client in the daemon's events and log: "host:pid:tool".
+  CommandChannel(const Connection& c, const std::string& tool);
+  /// Daemons' command readers matched so far (a reliable write reaches only discovered readers).
+  [[nodiscard]] uint32_t matched() const noexcept { return writer_.MatchedReaders(); }
+  /// Write one Command; returns its id, or 0 if the DDS write failed.
+  uint64_t Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values, double ramp_s,
+                const std::string& text);
+  /// Call f(const rotorlab_msg_CommandReply&) for each reply to this client that arrived.
+  template <typename F>
+  void TakeReplies(F&& f) {
+    replies_.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
+      if (client_ == r.client) f(r);
+    });
+  }
+  bool WaitForReply(double timeout_s) noexcept { return replies_.WaitForData(timeout_s); }
+  [[nodiscard]] const std::string& client() const noexcept { return client_; }
+
+ private:
+  std::string client_;
+  ipc::DdsWriter writer_;
+  ipc::DdsReader replies_;
+};
+
 /// A Status label list, "az[rad],el[rad]" → {"az[rad]", "el[rad]"}.
 std::vector<std::string> SplitLabels(const std::string& labels);
 

@@ -8,6 +8,51 @@
 
 namespace rotorlab::tools {
 
+std::string StatusJson(const rotorlab_msg_Status& s) {
+  json::Writer w;
+  w.BeginObject()
+      .Key("rig").String(s.rig)
+      .Key("mode").String(s.mode)
+      .Key("controller").String(s.controller)
+      .Key("candidate").String(s.candidate)
+      .Key("param_version").Unsigned(s.param_version)
+      .Key("swaps").Unsigned(s.swaps)
+      .Key("rollbacks").Unsigned(s.rollbacks)
+      .Key("safety").String(s.safety)
+      .Key("fault").String(s.fault)
+      .Key("cycle").Unsigned(s.cycle)
+      .Key("uptime_s").Number(s.uptime_s)
+      .Key("rate_hz").Number(s.rate_hz)
+      .Key("rt").String(s.rt)
+      .Key("timing").BeginObject();
+  auto percentiles = [&w](const char* key, const rotorlab_msg_Percentiles& p) {
+    w.Key(key).BeginObject().Key("p50").Number(p.p50).Key("p99").Number(p.p99).Key("p999").Number(p.p999).Key("max").Number(p.max).EndObject();
+  };
+  percentiles("wake_latency_us", s.timing.wake_latency_us);
+  percentiles("sample_age_us", s.timing.sample_age_us);
+  percentiles("cycle_time_us", s.timing.cycle_time_us);
+  percentiles("controller_time_us", s.timing.controller_time_us);
+  w.Key("overruns").Unsigned(s.timing.overruns)
+      .Key("missed").Unsigned(s.timing.missed)
+      .Key("samples").Unsigned(s.timing.cycle_time_us.count)
+      .Key("reset_cycle").Unsigned(s.timing.reset_cycle)
+      .EndObject()
+      .Key("sensor_samples").Unsigned(s.sensor_samples)
+      .Key("stale_cycles").Unsigned(s.stale_cycles)
+      .Key("telemetry_dropped").Unsigned(s.telemetry_dropped)
+      .Key("config_hash").String(s.config_hash)
+      .Key("state_decimation").Unsigned(s.state_decimation)
+      .Key("status_period_s").Number(s.status_period_s)
+      .Key("outputs").BeginArray();
+  for (const auto& label : SplitLabels(s.outputs)) w.String(label);
+  w.EndArray().Key("inputs").BeginArray();
+  for (const auto& label : SplitLabels(s.inputs)) w.String(label);
+  w.EndArray().Key("events").Unsigned(s.events).Key("controllers").BeginArray();
+  for (const auto& name : SplitLabels(s.controllers)) w.String(name);
+  w.EndArray().EndObject();
+  return w.str();
+}
+
 int RunStatus(const ConnectOptions& connect, bool json) {
   Connection c = Connect(connect);
   ipc::DdsReader reader(*c.participant, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus);
@@ -28,46 +73,7 @@ int RunStatus(const ConnectOptions& connect, bool json) {
   }
   const auto& s = found;
   if (json) {
-    json::Writer w;
-    w.BeginObject()
-        .Key("rig").String(s.rig)
-        .Key("mode").String(s.mode)
-        .Key("controller").String(s.controller)
-        .Key("candidate").String(s.candidate)
-        .Key("param_version").Unsigned(s.param_version)
-        .Key("swaps").Unsigned(s.swaps)
-        .Key("rollbacks").Unsigned(s.rollbacks)
-        .Key("safety").String(s.safety)
-        .Key("fault").String(s.fault)
-        .Key("cycle").Unsigned(s.cycle)
-        .Key("uptime_s").Number(s.uptime_s)
-        .Key("rate_hz").Number(s.rate_hz)
-        .Key("rt").String(s.rt)
-        .Key("timing").BeginObject();
-    auto percentiles = [&w](const char* key, const rotorlab_msg_Percentiles& p) {
-      w.Key(key).BeginObject().Key("p50").Number(p.p50).Key("p99").Number(p.p99).Key("p999").Number(p.p999).Key("max").Number(p.max).EndObject();
-    };
-    percentiles("wake_latency_us", s.timing.wake_latency_us);
-    percentiles("sample_age_us", s.timing.sample_age_us);
-    percentiles("cycle_time_us", s.timing.cycle_time_us);
-    percentiles("controller_time_us", s.timing.controller_time_us);
-    w.Key("overruns").Unsigned(s.timing.overruns)
-        .Key("missed").Unsigned(s.timing.missed)
-        .Key("samples").Unsigned(s.timing.cycle_time_us.count)
-        .Key("reset_cycle").Unsigned(s.timing.reset_cycle)
-        .EndObject()
-        .Key("sensor_samples").Unsigned(s.sensor_samples)
-        .Key("stale_cycles").Unsigned(s.stale_cycles)
-        .Key("telemetry_dropped").Unsigned(s.telemetry_dropped)
-        .Key("config_hash").String(s.config_hash)
-        .Key("state_decimation").Unsigned(s.state_decimation)
-        .Key("status_period_s").Number(s.status_period_s)
-        .Key("outputs").BeginArray();
-    for (const auto& label : SplitLabels(s.outputs)) w.String(label);
-    w.EndArray().Key("inputs").BeginArray();
-    for (const auto& label : SplitLabels(s.inputs)) w.String(label);
-    w.EndArray().Key("events").Unsigned(s.events).EndObject();
-    std::printf("%s\n", w.str().c_str());
+    std::printf("%s\n", StatusJson(s).c_str());
     return 0;
   }
   std::printf("rig          %s\nmode         %s\ncontroller   %s (parameters v%llu)%s%s\n", s.rig, s.mode, s.controller,

@@ -187,6 +187,7 @@ class Executive {
   std::unique_ptr<EventLog> event_log_;
   struct SignalLabels {
     std::string outputs, inputs;  // "az[rad],el[rad]" for Status
+    std::string controllers;      // "pid,lqg"
   } signal_labels_;
 
   TelemetryRing ring_;
