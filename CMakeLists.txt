@@ -34,6 +34,8 @@ find_package(CLI11 REQUIRED)
 find_package(iceoryx_hoofs CONFIG REQUIRED)
 find_package(iceoryx_posh CONFIG REQUIRED)
 find_package(CycloneDDS CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 

@@ -16,6 +16,8 @@ packages=(
   octave octave-control
   gnuplot-nox
   iproute2 tshark
+  libssl-dev nlohmann-json3-dev
+  chromium
 )
 
 sudo_cmd=()
@@ -25,11 +27,22 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
+# Node.js and npm run the ground station's browser test (playwright-core driving Debian's
+# chromium). A machine that already has a Node.js with npm (e.g. from NodeSource) keeps it:
+# Debian's npm package would conflict with it.
+if ! command -v npm >/dev/null; then missing+=(nodejs npm); fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -q
+  "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
 fi
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -q
-"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+# The web test's npm packages, exactly as locked (web/package-lock.json), never a browser download.
+here=$(cd "$(dirname "$0")/.." && pwd)
+if [ -f "$here/web/package-lock.json" ] && [ ! -d "$here/web/node_modules/playwright-core" ]; then
+  echo "install-deps: npm ci in web/"
+  (cd "$here/web" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+fi

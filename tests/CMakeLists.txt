@@ -84,6 +84,9 @@ rotorlab_integration_test(integration_monitoring SOURCES integration/monitoring_
 # A monitor in one network namespace, the rig in another, RTPS on the veth between (issue 9).
 add_test(NAME integration_netns_rtps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/netns_rtps.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 120)
+# The web ground station in headless Chromium: plots update, the operator's setpoint is followed.
+add_test(NAME integration_web_e2e COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/web_e2e.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_web_e2e PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 180)
 
 # The systemd units of a staged install, verified by systemd-analyze (issue 8).
 find_program(SYSTEMD_ANALYZE systemd-analyze)

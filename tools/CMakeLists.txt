@@ -1,7 +1,16 @@
-add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp src/command.cpp src/design.cpp src/experiment.cpp src/plot.cpp src/record.cpp src/events.cpp)
+add_subdirectory(web)
+
+add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp src/command.cpp src/design.cpp src/experiment.cpp src/plot.cpp src/record.cpp src/events.cpp src/web_bridge.cpp)
 target_include_directories(rotorlab PRIVATE src)
 # plants/ for `rotorlab plant` (issue 3), beyond design.md §2's ipc/config/common for tools/.
 # and daemon/'s plugin loader for `rotorlab design` (it configures the plugin as rotorlabd does).
-target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::plants rotorlab::daemon rotorlab::common CLI11::CLI11)
+target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::plants rotorlab::daemon rotorlab::common rotorlab::web nlohmann_json::nlohmann_json CLI11::CLI11)
 rotorlab_target_defaults(rotorlab)
 install(TARGETS rotorlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The ground station's page, served by `rotorlab web` (docs/monitoring.md).
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorlab/web
+        FILES_MATCHING PATTERN "*.html" PATTERN "*.js" PATTERN "*.css" PATTERN "*.svg"
+        PATTERN "node_modules" EXCLUDE PATTERN "tests" EXCLUDE)
+target_compile_definitions(rotorlab PRIVATE ROTORLAB_WEB_SOURCE_DIR="${CMAKE_SOURCE_DIR}/web"
+                                            ROTORLAB_WEB_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/rotorlab/web")

@@ -378,7 +378,10 @@ void Executive::CommandThreadMain() {
       ipc::CopyString(r.text, out.text);
       (void)reply_writer_->Write(&r);
       const std::string what = req.target.empty() ? req.verb : req.verb + " " + req.target;
-      if (out.result == CommandResult::kOk) {
+      if (out.result == CommandResult::kOk && out.effective_cycle == 0) {
+        // A query (params without changes) or a no-op: nothing happened to the rig.
+        spdlog::debug("command {} from {}: {}", what, cmd.client, out.message);
+      } else if (out.result == CommandResult::kOk) {
         event_log_->Report(Severity::kInfo, req.verb, out.effective_cycle, fmt::format("{} from {}: {}", what, cmd.client, out.message), cmd.client);
       } else {
         event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} refused: {}", what, cmd.client, out.message), cmd.client);

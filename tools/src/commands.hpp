@@ -94,6 +94,18 @@ int RunEvents(const ConnectOptions& connect, const EventsOptions& options);
 /// The documented JSON line of `rotorlab events --json` (docs/monitoring.md).
 std::string EventJson(const rotorlab_msg_Event& e);
 int RunStatus(const ConnectOptions& connect, bool json);
+
+/// `rotorlab web`: the ground station (docs/monitoring.md). Exit 0 at Ctrl-C/SIGTERM, 1 if it
+/// cannot start (port taken, no page, bad token file).
+struct WebOptions {
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+  std::string root;                 ///< the page's directory; empty = the build tree's or the installed one
+  std::string operator_token_file;  ///< empty: read-only station
+  double rate_hz = 50.0;            ///< State to browsers at most this often, per rig
+  std::string port_file;            ///< write the port listened on here (for --port 0)
+};
+int RunWeb(const ConnectOptions& connect, const WebOptions& options);
 /// The documented JSON object of `rotorlab status --json` (docs/cli.md), also sent by `rotorlab web`.
 std::string StatusJson(const rotorlab_msg_Status& s);
 

@@ -137,10 +137,10 @@ CommandChannel::CommandChannel(const Connection& c, const std::string& tool)
 }
 
 uint64_t CommandChannel::Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values,
-                              double ramp_s, const std::string& text) {
+                              double ramp_s, const std::string& text, const std::string& on_behalf_of) {
   rotorlab_msg_Command cmd{};
   ipc::CopyString(cmd.rig, rig);
-  ipc::CopyString(cmd.client, client_);
+  ipc::CopyString(cmd.client, on_behalf_of.empty() ? client_ : client_ + "/" + on_behalf_of);
   cmd.id = std::random_device{}() | (static_cast<uint64_t>(std::random_device{}()) << 32);
   if (cmd.id == 0) cmd.id = 1;
   ipc::CopyString(cmd.verb, verb);

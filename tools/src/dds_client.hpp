@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rotorlab/ipc/dds.hpp"
@@ -100,14 +101,15 @@ class CommandChannel {
   CommandChannel(const Connection& c, const std::string& tool);
   /// Daemons' command readers matched so far (a reliable write reaches only discovered readers).
   [[nodiscard]] uint32_t matched() const noexcept { return writer_.MatchedReaders(); }
-  /// Write one Command; returns its id, or 0 if the DDS write failed.
+  /// Write one Command; returns its id, or 0 if the DDS write failed. `on_behalf_of` is appended
+  /// to the client name ("host:pid:web/10.0.0.7"), so that the rig's events say who asked.
   uint64_t Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values, double ramp_s,
-                const std::string& text);
+                const std::string& text, const std::string& on_behalf_of = "");
   /// Call f(const rotorlab_msg_CommandReply&) for each reply to this client that arrived.
   template <typename F>
   void TakeReplies(F&& f) {
     replies_.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
-      if (client_ == r.client) f(r);
+      if (std::string_view(r.client).substr(0, client_.size()) == client_) f(r);
     });
   }
   bool WaitForReply(double timeout_s) noexcept { return replies_.WaitForData(timeout_s); }

@@ -49,6 +49,16 @@ int main(int argc, char** argv) {
   ev->add_option("--seconds", events.seconds, "exit after this many seconds")->check(CLI::NonNegativeNumber);
   ev->add_option("--count", events.count, "exit after N events")->check(CLI::NonNegativeNumber);
 
+  rotorlab::tools::WebOptions web;
+  auto* web_cmd = app.add_subcommand("web", "the web ground station: live plots, status, events and controls in a browser");
+  add_connect(web_cmd);
+  web_cmd->add_option("--port", web.port, "TCP port (0: any free one)")->check(CLI::Range(0, 65535));
+  web_cmd->add_option("--bind", web.bind, "IPv4 address to listen on (0.0.0.0: every interface)");
+  web_cmd->add_option("--root", web.root, "the page's directory (default: the installed one)");
+  web_cmd->add_option("--operator-token-file", web.operator_token_file, "a file holding the operator token (without it: read-only)");
+  web_cmd->add_option("--rate", web.rate_hz, "State samples per second to each browser, per rig")->check(CLI::Range(1.0, 1000.0));
+  web_cmd->add_option("--port-file", web.port_file, "write the port listened on to this file");
+
   bool status_json = false;
   auto* status = app.add_subcommand("status", "print the rig's Status once");
   add_connect(status);
@@ -149,6 +159,7 @@ int main(int argc, char** argv) {
     if (list->parsed()) return rotorlab::tools::RunList(connect, list_json);
     if (status->parsed()) return rotorlab::tools::RunStatus(connect, status_json);
     if (ev->parsed()) return rotorlab::tools::RunEvents(connect, events);
+    if (web_cmd->parsed()) return rotorlab::tools::RunWeb(connect, web);
     if (timing_reset_cmd->parsed()) return rotorlab::tools::RunCommand(connect, timing_reset);
     cmd.json = cmd_json;
     if (swap->parsed()) {

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The web ground station end to end (issue 9): rotorlabd and rotorlab-sim on a simulated TRMS,
+# `rotorlab web` in front of them, and web/tests/e2e.mjs driving Debian's headless Chromium
+# through it. Screenshots in BUILD_DIR/web-e2e/. Usage: web_e2e.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+src=$2
+bin=$build/bin
+out=$build/web-e2e
+work=$(mktemp -d /tmp/rotorlab-web.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  sleep 0.3
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; for f in "$work"/*.err; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
+[ -x /usr/bin/chromium ] || fail "Debian's chromium is not installed (scripts/install-deps.sh)"
+[ -d "$src/web/node_modules/playwright-core" ] || fail "playwright-core missing: scripts/install-deps.sh runs npm ci in web/"
+
+rig=web-$$
+sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = 67/" "$src/config/trms-sim.toml" > "$work/rig.toml"
+head -c 24 /dev/urandom | base64 | tr -d '/+=' > "$work/token"
+
+"$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
+daemon=$!
+pids+=($daemon)
+"$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
+pids+=($!)
+"$bin/rotorlab" web -c "$work/rig.toml" --port 0 --port-file "$work/port" --operator-token-file "$work/token" > "$work/web.out" 2> "$work/web.err" &
+pids+=($!)
+for _ in $(seq 100); do [ -s "$work/port" ] && break; sleep 0.1; done
+[ -s "$work/port" ] || fail "rotorlab web did not start"
+
+node "$src/web/tests/e2e.mjs" --url "http://127.0.0.1:$(cat "$work/port")/" --token-file "$work/token" --out "$out" || fail "the browser test failed"
+# The STOP button stopped the daemon cleanly.
+for _ in $(seq 50); do kill -0 $daemon 2>/dev/null || break; sleep 0.1; done
+kill -0 $daemon 2>/dev/null && fail "the daemon still runs after STOP"
+wait $daemon || fail "the daemon exited with $? after STOP"
+grep -q "stop from .*:web/127.0.0.1" "$work/daemon.err" || fail "the daemon's log does not name the web client that stopped it"
+echo "screenshots: $out"
