@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: iox-roudi, the simulated TRMS and rotorlabd holding a setpoint, watched live by
-# `rotorlab monitor`. Ctrl-C stops everything cleanly; DEMO_SECONDS=N stops by itself after N s.
+# `rotorlab monitor` in the terminal and by the web ground station (`rotorlab web`, port
+# DEMO_WEB_PORT, default 8080). Ctrl-C stops everything cleanly; DEMO_SECONDS=N stops by itself after N s.
 # Usage: scripts/demo.sh BUILD_DIR [CONFIG]
 set -uo pipefail
 build=${1:-build}
@@ -44,6 +45,21 @@ daemon=$!
 pids=("$daemon" "$sim")   # stop order
 sleep 0.5
 if ! kill -0 "$daemon" 2>/dev/null; then echo "demo: rotorlabd failed to start:"; cat "$logs/daemon.err"; exit 1; fi
+
+# The web ground station next to the terminal monitor, with a fresh operator token.
+web_port=${DEMO_WEB_PORT:-8080}
+head -c 24 /dev/urandom | base64 | tr -d '/+=' > "$logs/operator-token"
+chmod 600 "$logs/operator-token"
+setsid "$bin/rotorlab" web --config "$config" --port "$web_port" --operator-token-file "$logs/operator-token" > "$logs/web.out" 2> "$logs/web.err" &
+web=$!
+pids=("$daemon" "$sim" "$web")
+sleep 0.3
+if kill -0 "$web" 2>/dev/null; then
+  echo "demo: web ground station at http://127.0.0.1:$web_port/ (operator token: $(cat "$logs/operator-token"))"
+  sleep 1.5
+else
+  echo "demo: the web ground station did not start: $(tail -1 "$logs/web.err")"
+fi
 
 monitor_args=(monitor --config "$config")
 if [ -n "${DEMO_SECONDS:-}" ]; then monitor_args+=(--seconds "$DEMO_SECONDS"); fi

@@ -48,6 +48,12 @@ function showReply(text, cls) { const r = $('reply'); r.textContent = text; r.cl
 function handle(m) {
   switch (m.type) {
     case 'hello':
+      // A clear message, not an empty page, when no rig answers.
+      setTimeout(() => {
+        if (station.status) return;
+        $('lost-banner').hidden = false;
+        $('lost-banner').textContent = `no rig${m.rig_filter ? " '" + m.rig_filter + "'" : ''} answers on DDS domain ${m.domain}: is rotorlabd running (and on this domain)?`;
+      }, 5000);
       $('token').disabled = !m.operator_possible;
       $('token').placeholder = m.operator_possible ? 'operator token' : 'read-only station';
       break;
@@ -124,6 +130,7 @@ function buildSetpointFields() {
 }
 
 function onStatus(s) {
+  if (!station.status && !station.lost) $('lost-banner').hidden = true;
   const first = !station.status || station.status.rig !== s.rig;
   station.status = s;
   if (JSON.stringify(s.outputs) !== JSON.stringify(outputs) || first) {
