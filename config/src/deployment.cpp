@@ -204,6 +204,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.rig.controller = rig.Identifier("controller", std::nullopt);
   d.rig.output_min = rig.Numbers("output_min", std::vector<double>{}, 1, 16);
   d.rig.output_max = rig.Numbers("output_max", std::vector<double>{}, 1, 16);
+  d.rig.output_rate_max = rig.Numbers("output_rate_max", std::vector<double>{}, 1, 16);
   rig.Finish();
 
   Section exec = top.Table("executive");
@@ -214,6 +215,13 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.executive.controller_budget_us = exec.Number("controller_budget_us", 1e6 / d.executive.rate_hz, 1.0, 1e6, "us");
   d.executive.rollback_window_ms = exec.Number("rollback_window_ms", 2000.0, 0.0, 600000.0, "ms");
   exec.Finish();
+
+  Section safety = top.Table("safety");
+  d.safety.line = safety.line();
+  d.safety.stale_fault_ms = safety.Number("stale_fault_ms", std::max(250.0, d.executive.sensor_timeout_ms), d.executive.sensor_timeout_ms, 600000.0, "ms");
+  d.safety.budget_strikes = safety.Integer("budget_strikes", 3, 1, 100000);
+  d.safety.hang_ms = safety.Number("hang_ms", 100.0, 1.0, 60000.0, "ms");
+  safety.Finish();
 
   Section rt = top.Table("rt");
   d.rt.priority = rt.Integer("priority", 80, 0, 99);
@@ -285,9 +293,9 @@ void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const s
                       "expected " + std::to_string(outputs.size()) + " values, one per output of " + plant + " (" + names(outputs) + "), got " +
                           std::to_string(d.rig.reference.size()));
   }
-  for (const auto* bound : {&d.rig.output_min, &d.rig.output_max}) {
+  for (const auto* bound : {&d.rig.output_min, &d.rig.output_max, &d.rig.output_rate_max}) {
     if (!bound->empty() && bound->size() != outputs.size()) {
-      throw ConfigError(d.path, d.rig.line, bound == &d.rig.output_min ? "rig.output_min" : "rig.output_max",
+      throw ConfigError(d.path, d.rig.line, bound == &d.rig.output_min ? "rig.output_min" : bound == &d.rig.output_max ? "rig.output_max" : "rig.output_rate_max",
                         "expected " + std::to_string(outputs.size()) + " values, one per output of " + plant + " (" + names(outputs) + ")");
     }
   }

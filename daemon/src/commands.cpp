@@ -121,11 +121,16 @@ void Executive::DrainEvents() {
         last_event_cycle_.store(e.cycle);
         break;
       }
-      case RtEvent::kFault:
-        event_log_->Report(Severity::kError, "fault", e.cycle, fmt::format("controller fault ({}): safe output until `rotorlab reset`", ReasonName(e.reason)));
-        last_reason_.store(static_cast<uint8_t>(e.reason));
+      case RtEvent::kFault: {
+        {
+          std::lock_guard lock(fault_mutex_);
+          latched_view_ = e.fault;
+          ++faults_total_;
+        }
+        event_log_->Report(Severity::kError, "fault", e.cycle, Describe(e.fault) + "; safe output until `rotorlab reset`");
         last_event_cycle_.store(e.cycle);
         break;
+      }
       case RtEvent::kScheduled:
         if (e.reason == Reason::kNone) event_log_->Report(Severity::kInfo, "schedule", e.cycle, fmt::format("scheduled action applied; '{}' active", active_controller()));
         else event_log_->Report(Severity::kWarning, "schedule", e.cycle, fmt::format("scheduled action refused ({})", ReasonName(e.reason)));
@@ -172,8 +177,20 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
   }
   if (req.verb == "reset") {
     msg.kind = RtRequestMessage::kReset;
+    DrainEvents();  // a fault latched just now is known before it is cleared
+    std::string was;
+    {
+      std::lock_guard fault_lock(fault_mutex_);
+      was = FaultName(latched_view_.fault);
+    }
     auto out = PostAndWait(msg, 0.0, &reply);
-    if (out.result == CommandResult::kOk) out.message = "faults cleared; the controller restarts bumplessly";
+    if (out.result == CommandResult::kOk) {
+      std::lock_guard fault_lock(fault_mutex_);
+      latched_view_ = FaultRecord{};
+      out.message = was.empty() ? "no fault latched; nothing to clear" : "fault " + was + " cleared; the controller restarts bumplessly";
+    } else if (reply.persists != Fault::kNone) {
+      out.message = std::string("refused: ") + FaultName(reply.persists) + " still holds; the rig stays at its safe output";
+    }
     return out;
   }
   if (req.verb == "stop") {

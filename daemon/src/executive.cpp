@@ -32,10 +32,17 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy_n(safe_u_, rig_.n_u, last_u_);
   std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros
+  SafetyLimits limits;
+  limits.n_y = rig_.n_y;
   for (uint32_t i = 0; i < rig_.n_y; ++i) {
-    output_min_[i] = i < config_.rig.output_min.size() ? config_.rig.output_min[i] : -std::numeric_limits<double>::infinity();
-    output_max_[i] = i < config_.rig.output_max.size() ? config_.rig.output_max[i] : std::numeric_limits<double>::infinity();
+    if (i < config_.rig.output_min.size()) limits.y_min[i] = config_.rig.output_min[i];
+    if (i < config_.rig.output_max.size()) limits.y_max[i] = config_.rig.output_max[i];
+    if (i < config_.rig.output_rate_max.size()) limits.rate_max[i] = config_.rig.output_rate_max[i];
   }
+  limits.stale_gap_ns = static_cast<int64_t>(config_.executive.sensor_timeout_ms * 1e6);
+  limits.stale_fault_ns = static_cast<int64_t>(config_.safety.stale_fault_ms * 1e6);
+  limits.budget_strikes = static_cast<uint32_t>(config_.safety.budget_strikes);
+  supervisor_ = SafetySupervisor(limits);
   budget_ns_ = static_cast<int64_t>(config_.executive.controller_budget_us * 1e3);
   window_cycles_ = static_cast<uint64_t>(std::llround(config_.executive.rollback_window_ms * 1e-3 * config_.executive.rate_hz));
 
@@ -302,8 +309,14 @@ void Executive::ServeMailbox(uint64_t cycle) noexcept {
       return;
     }
     case RtRequestMessage::kReset:
-      fault_latched_ = false;
-      activated_ = false;  // bumpless restart from the safe output at the next good cycle
+      // Refused while the cause holds (a stale or bad sensor, an output outside the envelope).
+      reply_.persists = supervisor_.Reset(have_fresh_now_);
+      if (reply_.persists != Fault::kNone) {
+        reply_.result = CommandResult::kRefused;
+        reply_.effective_cycle = 0;
+      } else {
+        activated_ = false;  // bumpless restart from the safe output at the next good cycle
+      }
       Answer(cycle);
       return;
     case RtRequestMessage::kSwap:
@@ -340,7 +353,7 @@ void Executive::CloseWindows(uint64_t cycle) noexcept {
   }
 }
 
-bool Executive::OutputHealthy(rl_status status, const double* u, int64_t took_ns, const double* y, Reason* reason) const noexcept {
+bool Executive::OutputHealthy(rl_status status, const double* u, int64_t took_ns, Reason* reason) const noexcept {
   if (status != RL_OK) {
     *reason = Reason::kError;
     return false;
@@ -355,13 +368,34 @@ bool Executive::OutputHealthy(rl_status status, const double* u, int64_t took_ns
     *reason = Reason::kBudget;
     return false;
   }
-  for (uint32_t i = 0; i < rig_.n_y; ++i) {
-    if (y[i] < output_min_[i] || y[i] > output_max_[i]) {
-      *reason = Reason::kEnvelope;
-      return false;
-    }
+  if (breach_.fault != Fault::kNone) {  // this cycle's measurement is outside the envelope
+    *reason = Reason::kEnvelope;
+    return false;
   }
   return true;
+}
+
+void Executive::LatchControllerFault(uint64_t cycle, Reason reason, rl_status status, const double* u, int64_t took_ns) noexcept {
+  switch (reason) {
+    case Reason::kNonFinite: {
+      int32_t channel = 0;
+      for (uint32_t i = 0; i < rig_.n_u; ++i) {
+        if (!std::isfinite(u[i])) {
+          channel = static_cast<int32_t>(i);
+          break;
+        }
+      }
+      supervisor_.Latch({Fault::kNonFiniteOutput, cycle, channel, u[channel], 0.0});
+      break;
+    }
+    case Reason::kError: supervisor_.Latch({Fault::kControllerError, cycle, -1, static_cast<double>(status), 0.0}); break;
+    case Reason::kEnvelope: supervisor_.Latch(breach_); break;
+    case Reason::kBudget:
+      supervisor_.Latch({Fault::kTimeBudget, cycle, 1, 1e-3 * static_cast<double>(took_ns), 1e-3 * static_cast<double>(budget_ns_)});
+      break;
+    case Reason::kNone:
+    case Reason::kAborted: break;
+  }
 }
 
 bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) noexcept {
@@ -405,7 +439,9 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     const rl_status st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
     const int64_t took = MonotonicNowNs() - t0;
     timing_.controller_time.Record(took);
-    return OutputHealthy(st, u, took, in.y, &reason);
+    last_took_ns_ = took;
+    last_status_ = st;
+    return OutputHealthy(st, u, took, &reason);
   };
   bool healthy = step();
 
@@ -445,7 +481,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     const int64_t c0 = MonotonicNowNs();
     const rl_status cs = cst == RL_OK ? candidate_->Update(in, shadow_out) : cst;
     Reason creason = Reason::kNone;
-    if (!OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, in.y, &creason)) {
+    if (!OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, &creason)) {
       reply_.result = CommandResult::kRefused;
       reply_.reason = creason;
       reply_.effective_cycle = 0;
@@ -479,17 +515,20 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     }
   }
 
-  if (!healthy && (reason == Reason::kBudget || reason == Reason::kEnvelope)) {
-    // Outside a rollback window these are counted, not faults: the safety supervisor of the
-    // reliability issue decides what they mean for a running controller.
+  // Outside a rollback window, one cycle over the budget is a strike: the supervisor latches
+  // time_budget after safety.budget_strikes in a row (a VM's single hiccup must not stop a rig).
+  const bool over_budget = budget_ns_ > 0 && last_took_ns_ > budget_ns_;
+  if (!healthy && reason == Reason::kBudget) {
     stats_.budget_or_envelope.store(stats_.budget_or_envelope.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    healthy = true;
+    healthy = !supervisor_.CountBudget(cycle, true, 1e-3 * static_cast<double>(last_took_ns_), 1e-3 * static_cast<double>(budget_ns_));
+    if (healthy) return true;
+  } else {
+    (void)supervisor_.CountBudget(cycle, over_budget, 0.0, 0.0);
   }
   if (!healthy) {
-    // A controller fault outside any window: latched until `rotorlab reset` (issue 10 widens this).
-    fault_latched_ = true;
+    // A controller fault outside any window: latched until `rotorlab reset`.
+    if (reason != Reason::kBudget) LatchControllerFault(cycle, reason, last_status_, u, last_took_ns_);
     activated_ = false;
-    PostEvent({RtEvent::kFault, cycle, reason, nullptr, nullptr});
     return false;
   }
   return true;
@@ -549,39 +588,51 @@ void Executive::RtLoop() noexcept {
     }
     // In lockstep the loop runs on the simulator's clock: the sample's time, the nominal period.
     const int64_t t_ns = lockstep ? sample.t_sample_ns : wake.woke_ns - start_ns_;
-    const bool stale = !have_sample || (!lockstep && wake.woke_ns - last_fresh_ns > stale_after_ns);
-    bool finite_y = true;
-    for (uint32_t i = 0; i < n_y; ++i) finite_y = finite_y && std::isfinite(sample.y[i]);
+    // 2. The supervisor judges the measurement: its age (by sequence number), finiteness, envelope
+    // and rate. In lockstep time stands still between samples, so a sample is never old.
+    const int64_t age_ns = have_sample && !lockstep ? wake.woke_ns - last_fresh_ns : 0;
+    const SafetySupervisor::SensorVerdict verdict = supervisor_.CheckSensor(cycle, have_sample, fresh, age_ns, sample.y, sample.t_sample_ns);
+    breach_ = supervisor_.breach();
+    have_fresh_now_ = have_sample && age_ns <= stale_after_ns;
 
-    // 2. Controller, or the safe output when the sensor data or the controller cannot be trusted.
+    // 3. Controller, or the safe output when the sensor data or the controller cannot be trusted.
     double u[ipc::kMaxChannels];
     Safety safety = Safety::kOk;
-    if (stale || !finite_y) {
-      safety = !have_sample ? Safety::kWaitingForSensor : stale ? Safety::kSensorStale : Safety::kSensorInvalid;
+    if (verdict == SafetySupervisor::SensorVerdict::kWaiting || verdict == SafetySupervisor::SensorVerdict::kStale) {
+      safety = verdict == SafetySupervisor::SensorVerdict::kWaiting ? Safety::kWaitingForSensor : Safety::kSensorStale;
       std::copy_n(safe_u_, n_u, u);
       activated_ = false;  // re-activate (bumpless) once samples are fresh again
       stats_.stale_cycles.store(stats_.stale_cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    } else if (fault_latched_) {
-      safety = Safety::kControllerFault;
+    } else if (supervisor_.latched()) {
+      safety = Safety::kFault;
       std::copy_n(safe_u_, n_u, u);
+      activated_ = false;
+      if (!fresh) stats_.stale_cycles.store(stats_.stale_cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     } else {
       const double nominal_s = 1e-9 * static_cast<double>(period_ns);
       const double measured_s = prev_wake_ns > 0 && !lockstep ? 1e-9 * static_cast<double>(wake.woke_ns - prev_wake_ns) : nominal_s;
       // dt clamped before the math (style.md habit 11): a late wake-up must not kick the integrators.
       const rl_update_in in{cycle, NsToSeconds(t_ns), nominal_s, std::clamp(measured_s, 0.5 * nominal_s, 2.0 * nominal_s), sample.y, reference_};
       if (!ControlStep(cycle, in, u)) {
-        safety = Safety::kControllerFault;
+        safety = Safety::kFault;
         std::copy_n(safe_u_, n_u, u);
       }
     }
-    // 3. Safety envelope: actuator limits.
+    // A fault latched this cycle (by the sensor check or the controller's): to the event log.
+    if (supervisor_.faults_latched() != faults_reported_) {
+      faults_reported_ = supervisor_.faults_latched();
+      RtEvent e{RtEvent::kFault, cycle, Reason::kNone, nullptr, nullptr};
+      e.fault = supervisor_.latched_fault();
+      PostEvent(e);
+    }
+    // 4. Actuator limits.
     for (uint32_t i = 0; i < n_u; ++i) u[i] = std::clamp(u[i], rig_.u_min[i], rig_.u_max[i]);
 
-    // 4. Publish.
+    // 5. Publish.
     PublishCommand(u, last_seq, safety == Safety::kOk ? ipc::kCommandNone : ipc::kCommandSafe);
     std::copy_n(u, n_u, last_u_);
 
-    // 5. Telemetry record (drop and count when the ring is full).
+    // 6. Telemetry record (drop and count when the ring is full).
     TelemetryRecord rec;
     rec.cycle = cycle;
     rec.t_ns = t_ns;
@@ -598,7 +649,7 @@ void Executive::RtLoop() noexcept {
     while (lossless_wait && ring_.full() && !stop_.load(std::memory_order_relaxed)) rt::SleepUntilNs(MonotonicNowNs() + 20'000);
     (void)ring_.try_push(rec);
 
-    // 6. Timing. Lockstep runs on simulated time: its wake-ups have no deadline and its samples
+    // 7. Timing. Lockstep runs on simulated time: its wake-ups have no deadline and its samples
     // carry simulated timestamps, so only the work is measured there.
     const int64_t end_ns = MonotonicNowNs();
     if (timer_mode) timing_.wake_latency.Record(wake.wake_latency_ns);

@@ -16,8 +16,7 @@ const char* SafetyName(Safety s) noexcept {
     case Safety::kOk: return "ok";
     case Safety::kWaitingForSensor: return "waiting_for_sensor";
     case Safety::kSensorStale: return "sensor_stale";
-    case Safety::kSensorInvalid: return "sensor_invalid";
-    case Safety::kControllerFault: return "controller_fault";
+    case Safety::kFault: return "fault";
   }
   return "unknown";
 }
@@ -70,6 +69,13 @@ void Executive::TelemetryThreadMain() {
     ipc::CopyString(st.inputs, signal_labels_.inputs);
     st.events = event_log_->count();
     ipc::CopyString(st.controllers, signal_labels_.controllers);
+    {
+      std::lock_guard lock(fault_mutex_);
+      ipc::CopyString(st.latched_fault, FaultName(latched_view_.fault));
+      st.latched_cycle = latched_view_.cycle;
+      ipc::CopyString(st.latched_detail, latched_view_.fault == Fault::kNone ? std::string() : Describe(latched_view_));
+      st.faults = faults_total_;
+    }
     (void)status_writer_->Write(&st);
   };
 

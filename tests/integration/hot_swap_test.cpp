@@ -234,7 +234,7 @@ TEST(HotSwap, LockstepBumpsBadPluginsRebuildsParamsAndFaults) {
   const auto late = Do(e, "swap", "late_nan");  // NaN after 2 000 cycles, the window is 300
   EXPECT_EQ(late.result, CommandResult::kOk) << late.message;
   WaitForCycle(e, late.effective_cycle + 2500);
-  EXPECT_EQ(e.stats().safety.load(), static_cast<uint8_t>(rotorlab::daemon::Safety::kControllerFault));
+  EXPECT_EQ(e.stats().safety.load(), static_cast<uint8_t>(rotorlab::daemon::Safety::kFault));
   const auto reset = Do(e, "reset");
   EXPECT_EQ(reset.result, CommandResult::kOk) << reset.message;
   at["reset"] = reset.effective_cycle;

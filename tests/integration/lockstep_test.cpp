@@ -69,9 +69,9 @@ TEST(Lockstep, SameSeedGivesIdenticalLogsAndAnotherSeedDoesNot) {
 }
 
 // Sensor faults from the simulator reach the daemon's checks: a NaN elevation reading makes it
-// command the safe output in the very next period (sensor_invalid), and it takes the rig back,
-// bumplessly, once the readings are finite again. Lost samples (intermittent) get no answer; the
-// drive holds the last command and the run goes on.
+// command the safe output in the very next period and latch sensor_invalid (issue 10): the rig
+// stays at its safe output when the readings are finite again, until a reset, which this run
+// never sends. Lost samples (intermittent) get no answer; the drive holds the last command.
 TEST(Lockstep, SensorFaultsReachTheDaemon) {
   const std::string dir = rotorlab::testing::MakeScratchDir("lockstep-fault");
   const std::string rig = "it-lockstep-fault-" + std::to_string(getpid());
@@ -93,7 +93,7 @@ TEST(Lockstep, SensorFaultsReachTheDaemon) {
     const auto& r = rows[k];
     if (first_nan < 0 && std::isnan(r[el])) first_nan = static_cast<int>(k);
     if (first_nan >= 0 && first_safe < 0 && r[main] == 0.0 && r[tail] == 0.0) first_safe = static_cast<int>(k);
-    if (first_safe >= 0 && resumed < 0 && !std::isnan(r[el]) && r[main] != 0.0) resumed = static_cast<int>(k);
+    if (first_safe >= 0 && resumed < 0 && (r[main] != 0.0 || r[tail] != 0.0)) resumed = static_cast<int>(k);
     lost += r[lost_col] != 0.0;
   }
   const auto nan_from = static_cast<int>(kNanAt * kRateHz), nan_to = static_cast<int>((kNanAt + kNanFor) * kRateHz);
@@ -101,11 +101,11 @@ TEST(Lockstep, SensorFaultsReachTheDaemon) {
   EXPECT_EQ(first_nan, nan_from);
   EXPECT_EQ(first_safe, first_nan + 1) << "the safe output must be applied in the period after the bad sample";
   for (int k = first_safe; k < nan_to; ++k) EXPECT_EQ(rows[static_cast<size_t>(k)][main], 0.0) << "period " << k;  // safe for the whole fault
-  EXPECT_GE(resumed, nan_to);
-  EXPECT_LE(resumed, nan_to + 2);
+  EXPECT_EQ(resumed, -1) << "latched: no controller output after the readings recover, without a reset (it resumed at period " << resumed << ")";
   const double expected_lost = kLossP * kLossFor * kRateHz;  // ≈ 300, binomial σ ≈ 15
   EXPECT_GT(lost, 0.5 * expected_lost);
   EXPECT_LT(lost, 1.5 * expected_lost);
   EXPECT_NE(run.summary.find("\"lost_samples\":" + std::to_string(lost)), std::string::npos) << run.summary;
-  std::printf("NaN at period %d -> safe output applied at %d, controller back at %d; %d samples lost\n", first_nan, first_safe, resumed, lost);
+  std::printf("NaN at period %d -> safe output applied at %d and latched to the end (period %zu); %d samples lost\n", first_nan, first_safe,
+              rows.size() - 1, lost);
 }

@@ -1,6 +1,7 @@
 // The sensor timing mode on real processes: rotorlabd runs a cycle per arriving sample of a
 // realtime rotorlab-sim at 500 Hz; when the simulator is stopped (SIGSTOP) the waits time out, each
-// counted as a missed sample, and the rig goes to its safe output; on SIGCONT it comes back. Also:
+// counted as a missed sample, and the rig goes to its safe output; beyond safety.stale_fault_ms the
+// fault latches, and only `rotorlab reset` brings the controller back. Also:
 // `rotorlab timing reset` takes effect at a cycle boundary that Status then reports, and Status
 // carries the timing histograms in the documented JSON shape.
 #include <gtest/gtest.h>
@@ -79,10 +80,19 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
   // One miss per 50 ms timeout while frozen (≥ 0.5 s, plus however long the status query took).
   EXPECT_GE(Field(frozen, "missed"), 6u) << frozen;
   EXPECT_LE(static_cast<double>(Field(frozen, "missed")), frozen_s / 0.05 + 2) << frozen;
-  EXPECT_NE(frozen.find("\"safety\":\"sensor_stale\""), std::string::npos) << frozen;
+  // Frozen beyond safety.stale_fault_ms (250 ms): a latched sensor_stale fault (issue 10).
+  EXPECT_NE(frozen.find("\"safety\":\"fault\""), std::string::npos) << frozen;
+  EXPECT_NE(frozen.find("\"latched_fault\":\"sensor_stale\""), std::string::npos) << frozen;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::string still = Status(config, dir + "/s3a");
+  EXPECT_NE(still.find("\"safety\":\"fault\""), std::string::npos) << "fresh samples again, but latched until a reset: " << still;
+  const auto [rc_reset, reset_reply] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "reset", "-c", config, "--json"}, dir + "/rs", 20.0);
+  EXPECT_EQ(rc_reset, 0) << reset_reply;
+  EXPECT_NE(reset_reply.find("fault sensor_stale cleared"), std::string::npos) << reset_reply;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const std::string back = Status(config, dir + "/s3");
   EXPECT_NE(back.find("\"safety\":\"ok\""), std::string::npos) << back;
+  EXPECT_NE(back.find("\"latched_fault\":\"\""), std::string::npos) << back;
 
   // timing reset: applied at a cycle boundary; Status reports that cycle and fresh counts.
   const auto [rc, reply] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "timing", "reset", "-c", config, "--json"}, dir + "/reset", 20.0);

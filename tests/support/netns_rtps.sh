@@ -17,7 +17,12 @@ work=$(mktemp -d /tmp/rotorlab-netns.XXXXXX)
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  sleep 0.5
+  for _ in $(seq 50); do
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ $alive -eq 0 ] && break
+    sleep 0.1
+  done
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   ip netns del "$ns_rig" 2>/dev/null || true
   ip netns del "$ns_lab" 2>/dev/null || true
@@ -47,7 +52,6 @@ sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = $domain/" 
   "$src/config/trms-sim.toml" > "$work/rig.toml"
 grep -q "loopback = false" "$work/rig.toml" || fail "could not switch the deployment off loopback DDS"
 
-in_rig() { ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(cyclone "$if_rig" 10.77.0.2)" "$@"; }
 in_lab() { ip netns exec "$ns_lab" env CYCLONEDDS_URI="$(cyclone "$if_lab" 10.77.0.1)" "$@"; }
 
 # The capture first, so that discovery is on it too.
@@ -56,9 +60,11 @@ pids+=($!)
 for _ in $(seq 100); do grep -q "Capturing on" "$work/tshark.err" 2>/dev/null && break; sleep 0.1; done
 grep -q "Capturing on" "$work/tshark.err" || fail "tshark did not start capturing"
 
-in_rig "$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
+# Started directly (not through a shell function, which would fork a subshell): `ip netns exec`
+# execs the program, so $! is the program itself and the cleanup reaches it.
+ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(cyclone "$if_rig" 10.77.0.2)" "$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
 pids+=($!)
-in_rig "$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
+ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(cyclone "$if_rig" 10.77.0.2)" "$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
 pids+=($!)
 
 # The monitor knows only the domain and the rig name: everything else comes over the wire.
@@ -81,4 +87,8 @@ echo "[ figure ] captured $all_packets UDP packets on $if_lab, $rtps_packets dec
 [ "$all_packets" -gt 0 ] && [ "$rtps_packets" -eq "$all_packets" ] || fail "not every UDP packet on the veth decodes as RTPS"
 [ "$announced" -gt 0 ] || fail "no SEDP announcement of rotorlab_State"
 [ "$state_data" -ge "$received" ] || fail "fewer rotorlab_State DATA packets on the wire than State samples received"
+# The rig stops cleanly when asked: nothing is left running in the namespace.
+kill -TERM "${pids[1]}" "${pids[2]}"
+wait "${pids[1]}" || fail "rotorlabd exited with $? on SIGTERM"
+wait "${pids[2]}" 2>/dev/null || true
 echo "PASS"

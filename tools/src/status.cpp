@@ -49,7 +49,12 @@ std::string StatusJson(const rotorlab_msg_Status& s) {
   for (const auto& label : SplitLabels(s.inputs)) w.String(label);
   w.EndArray().Key("events").Unsigned(s.events).Key("controllers").BeginArray();
   for (const auto& name : SplitLabels(s.controllers)) w.String(name);
-  w.EndArray().EndObject();
+  w.EndArray()
+      .Key("latched_fault").String(s.latched_fault)
+      .Key("latched_cycle").Unsigned(s.latched_cycle)
+      .Key("latched_detail").String(s.latched_detail)
+      .Key("faults").Unsigned(s.faults)
+      .EndObject();
   return w.str();
 }
 
@@ -81,6 +86,7 @@ int RunStatus(const ConnectOptions& connect, bool json) {
   std::printf("swaps        %llu (%llu rolled back)%s%s\nsafety       %s\ncycle        %llu (%.1f s up, %.0f Hz)\n",
               static_cast<unsigned long long>(s.swaps), static_cast<unsigned long long>(s.rollbacks), s.fault[0] != '\0' ? ", last: " : "", s.fault,
               s.safety, static_cast<unsigned long long>(s.cycle), s.uptime_s, s.rate_hz);
+  if (s.latched_fault[0] != '\0') std::printf("LATCHED      %s (until `rotorlab reset`)\n", s.latched_detail);
   std::printf("rt           %s\n", s.rt);
   std::printf("timing       %llu overruns, %llu missed, %llu cycles measured%s\n", static_cast<unsigned long long>(s.timing.overruns),
               static_cast<unsigned long long>(s.timing.missed), static_cast<unsigned long long>(s.timing.cycle_time_us.count),

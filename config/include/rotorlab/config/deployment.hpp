@@ -31,7 +31,16 @@ struct RigConfig {
   std::vector<double> reference;  ///< initial setpoint, one per output (empty: zeros) [output units]
   std::string controller;         ///< active at start; one of [controllers.*]
   std::vector<double> output_min, output_max;  ///< the outputs' envelope (empty: none) [output units]
+  std::vector<double> output_rate_max;         ///< the outputs' rate envelope, |dy/dt| (empty: none) [output units/s]
   int line = 0, reference_line = 0;
+};
+
+/// The safety supervisor (docs/reliability.md): what latches a fault, besides the envelope.
+struct SafetyConfig {
+  double stale_fault_ms = 250.0;  ///< no fresh sample for this long latches sensor_stale (≥ executive.sensor_timeout_ms)
+  int budget_strikes = 3;         ///< consecutive cycles over the controller budget that latch time_budget
+  double hang_ms = 100.0;         ///< a controller call longer than this is interrupted: controller_hang
+  int line = 0;
 };
 
 struct ExecutiveConfig {
@@ -162,6 +171,7 @@ struct Deployment {
   PlantSettings plant;  ///< the [<rig.plant>] table: options, [.nominal] and [.scale]
   TelemetryConfig telemetry;
   DdsConfig dds;
+  SafetyConfig safety;
   LogConfig log;
   ComediConfig comedi;  ///< [comedi]: the hardware driver rotorlab-comedi (absent: the rig is simulated)
   std::vector<ControllerConfig> controllers;

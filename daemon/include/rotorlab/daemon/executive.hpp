@@ -32,6 +32,7 @@
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/daemon/command_codes.hpp"
 #include "rotorlab/daemon/event_log.hpp"
+#include "rotorlab/daemon/safety_supervisor.hpp"
 #include "rotorlab/daemon/plugin_host.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
 #include "rotorlab/ipc/dds.hpp"
@@ -114,6 +115,7 @@ class Executive {
     uint64_t effective_cycle;
     CommandResult result;
     Reason reason;
+    Fault persists{};  // reset refused: what still holds
     uint64_t shadow_cycles;
     double max_abs_diff[ipc::kMaxChannels];
     double rms_diff[ipc::kMaxChannels];
@@ -125,6 +127,7 @@ class Executive {
     Reason reason;
     ControllerInstance* instance;
     rl_param_block* block;
+    FaultRecord fault{};  // kFault: what the supervisor latched
   };
 
   /// A [[schedule]] entry, prepared at construction (swap candidates included) and applied by the
@@ -155,8 +158,11 @@ class Executive {
   /// RT. Accept what the last swap or parameter change committed: retire the warm previous
   /// controller and release the previous parameters.
   void CloseWindows(uint64_t cycle) noexcept;
-  /// RT. Is this output (and the measured outputs) acceptable? Sets *reason if not.
-  bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, const double* y, Reason* reason) const noexcept;
+  /// RT. Is this output (and this cycle's measurement, judged by the supervisor) acceptable?
+  /// Sets *reason if not.
+  bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, Reason* reason) const noexcept;
+  /// RT. Latch the fault behind a controller failure outside any rollback window.
+  void LatchControllerFault(uint64_t cycle, Reason reason, rl_status status, const double* u, int64_t took_ns) noexcept;
   /// RT. Hand something to the command thread (retried next cycle if the ring is full).
   void PostEvent(const RtEvent& event) noexcept;
   void FlushEvents() noexcept;
@@ -215,6 +221,11 @@ class Executive {
   std::atomic<uint64_t> param_version_{0};
   std::atomic<uint8_t> last_reason_{0};
   std::atomic<uint64_t> last_event_cycle_{0};
+  // The latched fault as the non-RT side knows it (from the RT thread's kFault event; cleared by
+  // a successful reset), for Status and replies.
+  mutable std::mutex fault_mutex_;
+  FaultRecord latched_view_;
+  uint64_t faults_total_ = 0;
 
   // RT-thread state, sized at configuration.
   ControllerInstance* active_ = nullptr;
@@ -222,7 +233,12 @@ class Executive {
   ControllerInstance* previous_ = nullptr;   // warm during the rollback window
   uint32_t active_slot_rt_ = 0, candidate_slot_rt_ = kNoSlot, previous_slot_rt_ = kNoSlot;
   bool activated_ = false;
-  bool fault_latched_ = false;
+  SafetySupervisor supervisor_{SafetyLimits{}};  // configured in the constructor
+  uint64_t faults_reported_ = 0;                // latched faults already posted as events
+  FaultRecord breach_{};                        // this cycle's envelope or rate breach (kNone: none)
+  bool have_fresh_now_ = false;                 // the sensor is fresh this cycle (for reset)
+  int64_t last_took_ns_ = 0;                    // the active controller's last update() time
+  rl_status last_status_ = RL_OK;
   bool pending_commit_ = false;
   bool reply_pending_ = false;  // a request is in progress over several cycles (shadow)
   RtRequestMessage current_{};
@@ -244,8 +260,6 @@ class Executive {
   uint64_t ramp_start_cycle_ = 0, ramp_cycles_ = 0;
   double last_u_[ipc::kMaxChannels] = {};
   double safe_u_[ipc::kMaxChannels] = {};
-  double output_min_[ipc::kMaxChannels] = {};
-  double output_max_[ipc::kMaxChannels] = {};
   std::array<RtEvent, 16> unsent_{};
   size_t n_unsent_ = 0;
   uint64_t command_seq_ = 0;

@@ -13,7 +13,12 @@
 
 namespace rotorlab::daemon {
 
-enum class Safety : uint8_t { kOk = 0, kWaitingForSensor = 1, kSensorStale = 2, kSensorInvalid = 3, kControllerFault = 4 };
+/// The rig's safety state (Status.safety). All but kOk mean the safe output is applied.
+///   kWaitingForSensor  no sample yet (start-up)
+///   kSensorStale       no fresh sample for executive.sensor_timeout_ms: recovers by itself, unless
+///                      it lasts safety.stale_fault_ms, which latches a fault
+///   kFault             a fault is latched (SafetySupervisor) until `rotorlab reset`
+enum class Safety : uint8_t { kOk = 0, kWaitingForSensor = 1, kSensorStale = 2, kFault = 3 };
 const char* SafetyName(Safety s) noexcept;
 
 struct TelemetryRecord {
