@@ -1,6 +1,6 @@
-rotorlab_library(rt SOURCES src/periodic_timer.cpp src/rt_setup.cpp PUBLIC_DEPS rotorlab::common Threads::Threads)
+rotorlab_library(rt SOURCES src/periodic_timer.cpp src/rt_setup.cpp src/crash_guard.cpp PUBLIC_DEPS rotorlab::common Threads::Threads)
 rotorlab_unit_test(rt_unit_tests
-  SOURCES tests/spsc_ring_test.cpp tests/periodic_timer_test.cpp tests/latency_histogram_test.cpp tests/mailbox_test.cpp tests/rt_setup_test.cpp
+  SOURCES tests/spsc_ring_test.cpp tests/periodic_timer_test.cpp tests/latency_histogram_test.cpp tests/mailbox_test.cpp tests/rt_setup_test.cpp tests/crash_guard_test.cpp
   DEPS rotorlab::rt)
 
 # The lock-free primitives the RT thread shares with other threads, under ThreadSanitizer in every

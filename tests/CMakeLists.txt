@@ -49,7 +49,7 @@ rotorlab_integration_test(integration_timing_modes SOURCES integration/timing_mo
 # hot-swap tests copy them next to the real plugins in a scratch plugin directory.
 set(ROTORLAB_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
 set(rotorlab_test_plugins)
-foreach(kind probe probe_v2 bad_abi bad_dims bad_config bad_nan bad_slow no_symbol)
+foreach(kind probe probe_v2 bad_abi bad_dims bad_config bad_nan bad_slow bad_throw bad_abort bad_segv bad_hang no_symbol)
   add_library(rotorlab_test_plugin_${kind} MODULE plugins/test_plugins.cpp)
   string(REPLACE "_v2" "" base_kind ${kind})
   target_compile_definitions(rotorlab_test_plugin_${kind} PRIVATE TEST_PLUGIN_KIND_${base_kind}=1
@@ -81,6 +81,21 @@ rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_
 rotorlab_integration_test(integration_service SOURCES integration/service_test.cpp)
 rotorlab_integration_test(integration_record SOURCES integration/record_test.cpp)
 rotorlab_integration_test(integration_monitoring SOURCES integration/monitoring_test.cpp)
+
+# Fault injection (issue 10): real processes killed, stopped, flooded, loaded; misbehaving test
+# plugins. One ctest entry per group; the load tests run alone, so that their stress-ng does not
+# load the other tests (and theirs do not load it).
+rotorlab_integration_test(fault_tests SOURCES fault/fault_test.cpp DEPS rotorlab::ipc rotorlab::config)
+target_include_directories(fault_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fault)
+target_compile_definitions(fault_tests PRIVATE ROTORLAB_TEST_PLUGIN_DIR="${ROTORLAB_TEST_PLUGIN_DIR}")
+add_dependencies(fault_tests ${rotorlab_test_plugins})
+set_tests_properties(fault_tests PROPERTIES ENVIRONMENT "GTEST_FILTER=Fault.*" LABELS "integration;fault" TIMEOUT 300)
+add_test(NAME fault_load_tests COMMAND fault_tests --gtest_filter=FaultLoad.*)
+set_tests_properties(fault_load_tests PROPERTIES FIXTURES_REQUIRED roudi RUN_SERIAL TRUE LABELS "integration;fault" TIMEOUT 900)
+# Kills RouDi and starts its own: after the shared RouDi is stopped, alone (skips if a RouDi it
+# did not start runs).
+add_test(NAME fault_roudi_tests COMMAND fault_tests --gtest_filter=RoudiFault.*)
+set_tests_properties(fault_roudi_tests PROPERTIES DEPENDS roudi_stop RUN_SERIAL TRUE LABELS "integration;fault" TIMEOUT 300)
 # A monitor in one network namespace, the rig in another, RTPS on the veth between (issue 9).
 add_test(NAME integration_netns_rtps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/netns_rtps.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 120)

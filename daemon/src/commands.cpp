@@ -127,7 +127,7 @@ void Executive::DrainEvents() {
           latched_view_ = e.fault;
           ++faults_total_;
         }
-        event_log_->Report(Severity::kError, "fault", e.cycle, Describe(e.fault) + "; safe output until `rotorlab reset`");
+        event_log_->Report(Severity::kError, "fault", e.cycle, Describe(e.fault, false) + "; safe output until `rotorlab reset`");
         last_event_cycle_.store(e.cycle);
         break;
       }

@@ -14,6 +14,7 @@
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/daemon/service.hpp"
 #include "rotorlab/plants/deployment_plant.hpp"
+#include "rotorlab/rt/crash_guard.hpp"
 #include "rotorlab/rt/periodic_timer.hpp"
 
 namespace rotorlab::daemon {
@@ -116,6 +117,8 @@ const char* Executive::ReasonName(Reason reason) noexcept {
     case Reason::kBudget: return "time_budget";
     case Reason::kEnvelope: return "envelope";
     case Reason::kAborted: return "aborted";
+    case Reason::kCrash: return "controller_crash";
+    case Reason::kHang: return "controller_hang";
   }
   return "";
 }
@@ -152,6 +155,7 @@ int Executive::Run() {
   sigemptyset(&handled);
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&handled, sig);
   pthread_sigmask(SIG_BLOCK, &handled, &previous);
+  rt::InstallCrashGuard();  // a crashing or hanging controller is caught on the RT thread
   std::thread rt_thread([this] { RtThreadMain(); });
   while (rt_setup_state_.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   spdlog::info("RT thread: {}", rt_summary_);
@@ -174,11 +178,21 @@ int Executive::Run() {
   const auto ping_period = std::chrono::microseconds(notifier.watchdog_usec() / 2);
   auto next_ping = std::chrono::steady_clock::now(), next_status = next_ping;
   uint64_t pinged_cycle = 0;
+  const auto hang_ns = static_cast<int64_t>(config_.safety.hang_ms * 1e6);
+  uint64_t interrupted_call = 0;
   notifier.Status("rig '" + config_.rig.name + "': waiting for the first good cycle");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.duration_s);
   while (!TerminationRequested() && !stop_requested_.load() && !(options_.duration_s > 0 && std::chrono::steady_clock::now() >= deadline)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     const auto now = std::chrono::steady_clock::now();
+    // Hang watchdog: a controller call running for longer than safety.hang_ms is interrupted
+    // (the RT thread gets back from it in the crash guard, and quarantines the controller).
+    const uint64_t call = plugin_calls_.load(std::memory_order_acquire);
+    const int64_t since = plugin_call_since_ns_.load(std::memory_order_acquire);
+    if (since > 0 && MonotonicNowNs() - since > hang_ns && call != interrupted_call && call == plugin_calls_.load(std::memory_order_acquire)) {
+      interrupted_call = call;
+      rt::InterruptGuardedCall(rt_thread.native_handle());
+    }
     const uint64_t cycle = stats_.cycle.load();
     const auto safety = static_cast<Safety>(stats_.safety.load());
     if (!notifier.ready_sent() && cycle > 0 && safety == Safety::kOk) {
@@ -229,6 +243,11 @@ void Executive::RtThreadMain() {
   if (!rt_report_.Refusals(rt_request_).empty() && !config_.rt.allow_non_rt) {
     rt_setup_state_.store(-1);
     return;
+  }
+  try {
+    rt::PrepareGuardedThread();  // the alternate signal stack, faulted in before the loop
+  } catch (const std::exception&) {
+    // Without it a controller's stack overflow cannot be caught; every other crash still is.
   }
   stats_.running.store(true);  // before the telemetry thread can start and see it
   rt_setup_state_.store(1);
@@ -310,7 +329,8 @@ void Executive::ServeMailbox(uint64_t cycle) noexcept {
     }
     case RtRequestMessage::kReset:
       // Refused while the cause holds (a stale or bad sensor, an output outside the envelope).
-      reply_.persists = supervisor_.Reset(have_fresh_now_);
+      // A quarantined active controller cannot restart: swap to another one first.
+      reply_.persists = active_->quarantined() ? Fault::kControllerCrash : supervisor_.Reset(have_fresh_now_);
       if (reply_.persists != Fault::kNone) {
         reply_.result = CommandResult::kRefused;
         reply_.effective_cycle = 0;
@@ -393,34 +413,60 @@ void Executive::LatchControllerFault(uint64_t cycle, Reason reason, rl_status st
     case Reason::kBudget:
       supervisor_.Latch({Fault::kTimeBudget, cycle, 1, 1e-3 * static_cast<double>(took_ns), 1e-3 * static_cast<double>(budget_ns_)});
       break;
+    case Reason::kCrash: supervisor_.Latch({Fault::kControllerCrash, cycle, -1, static_cast<double>(guard_signal_), 0.0}); break;
+    case Reason::kHang: supervisor_.Latch({Fault::kControllerHang, cycle, -1, static_cast<double>(guard_signal_), config_.safety.hang_ms}); break;
     case Reason::kNone:
     case Reason::kAborted: break;
   }
 }
 
+template <typename F>
+rl_status Executive::GuardedCall(ControllerInstance* c, F&& call) noexcept {
+  volatile rl_status status = RL_ERR_INTERNAL;  // written inside the guarded region
+  int signal = 0;
+  plugin_calls_.fetch_add(1, std::memory_order_acq_rel);
+  plugin_call_since_ns_.store(MonotonicNowNs(), std::memory_order_release);
+  const rt::GuardOutcome outcome = rt::RunGuarded([&] { status = call(); }, &signal);
+  plugin_call_since_ns_.store(0, std::memory_order_release);
+  if (outcome == rt::GuardOutcome::kReturned) return status;
+  c->Quarantine();
+  guard_failure_ = outcome == rt::GuardOutcome::kInterrupted ? Reason::kHang : Reason::kCrash;
+  guard_signal_ = signal;
+  return RL_ERR_INTERNAL;
+}
+
+void Executive::CommitCandidate(uint64_t cycle) noexcept {
+  // The candidate takes over in this very cycle, seeded where the rig is.
+  pending_commit_ = false;
+  if (active_->quarantined()) {
+    // Nothing to roll back to: the crashed controller goes (its code is never called again).
+    PostEvent({RtEvent::kRetire, cycle, Reason::kNone, active_, nullptr});
+    previous_ = nullptr;
+    previous_slot_rt_ = kNoSlot;
+  } else {
+    previous_ = active_;
+    previous_slot_rt_ = active_slot_rt_;
+  }
+  active_ = candidate_;
+  active_slot_rt_ = candidate_slot_rt_;
+  candidate_ = nullptr;
+  candidate_slot_rt_ = kNoSlot;
+  active_slot_.store(active_slot_rt_, std::memory_order_release);
+  candidate_slot_.store(kNoSlot, std::memory_order_release);
+  activated_ = false;
+  rollback_until_cycle_ = cycle + window_cycles_;
+  stats_.swaps.store(stats_.swaps.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+  reply_.effective_cycle = cycle;
+  reply_.result = CommandResult::kOk;
+  Answer(cycle);
+  reply_pending_ = false;
+}
+
 bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) noexcept {
   const uint32_t n_u = rig_.n_u;
   const rl_seed seed{in.y, in.r, last_u_};
-  // Commit: the candidate takes over in this very cycle, seeded where the rig is.
-  if (pending_commit_) {
-    pending_commit_ = false;
-    previous_ = active_;
-    previous_slot_rt_ = active_slot_rt_;
-    active_ = candidate_;
-    active_slot_rt_ = candidate_slot_rt_;
-    candidate_ = nullptr;
-    candidate_slot_rt_ = kNoSlot;
-    active_slot_.store(active_slot_rt_, std::memory_order_release);
-    candidate_slot_.store(kNoSlot, std::memory_order_release);
-    activated_ = false;
-    rollback_until_cycle_ = cycle + window_cycles_;
-    stats_.swaps.store(stats_.swaps.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    reply_.effective_cycle = cycle;
-    reply_.result = CommandResult::kOk;
-    Answer(cycle);
-    reply_pending_ = false;
-  }
-  if (!activated_) activated_ = active_->Activate(seed) == RL_OK;
+  if (pending_commit_) CommitCandidate(cycle);
+  if (!activated_) activated_ = GuardedCall(active_, [&] { return active_->Activate(seed); }) == RL_OK;
   // Live parameters: exchanged in at this boundary, the old ones kept for the rollback window.
   if (reply_pending_ && current_.kind == RtRequestMessage::kParams) {
     active_->ApplyParams(current_.block, seed);
@@ -436,8 +482,14 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   // The active controller's step, timed and judged (run again after a rollback).
   auto step = [&]() noexcept {
     const int64_t t0 = MonotonicNowNs();
-    const rl_status st = activated_ ? active_->Update(in, out) : RL_ERR_INTERNAL;
+    guard_failure_ = Reason::kNone;
+    const rl_status st = activated_ ? GuardedCall(active_, [&] { return active_->Update(in, out); }) : RL_ERR_INTERNAL;
     const int64_t took = MonotonicNowNs() - t0;
+    if (guard_failure_ != Reason::kNone || active_->quarantined()) {
+      reason = guard_failure_ != Reason::kNone ? guard_failure_ : Reason::kCrash;  // a crash in activate, too
+      last_took_ns_ = took;
+      return false;
+    }
     timing_.controller_time.Record(took);
     last_took_ns_ = took;
     last_status_ = st;
@@ -477,11 +529,12 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     double shadow_u[ipc::kMaxChannels];
     rl_update_out shadow_out{shadow_u};
     const bool first = shadow_remaining_ == current_.shadow_cycles;
-    const rl_status cst = first ? candidate_->Activate(seed) : RL_OK;
+    guard_failure_ = Reason::kNone;
+    const rl_status cst = first ? GuardedCall(candidate_, [&] { return candidate_->Activate(seed); }) : RL_OK;
     const int64_t c0 = MonotonicNowNs();
-    const rl_status cs = cst == RL_OK ? candidate_->Update(in, shadow_out) : cst;
-    Reason creason = Reason::kNone;
-    if (!OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, &creason)) {
+    const rl_status cs = cst == RL_OK ? GuardedCall(candidate_, [&] { return candidate_->Update(in, shadow_out); }) : cst;
+    Reason creason = guard_failure_;
+    if (creason != Reason::kNone || !OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, &creason)) {
       reply_.result = CommandResult::kRefused;
       reply_.reason = creason;
       reply_.effective_cycle = 0;
@@ -548,6 +601,7 @@ void Executive::RtLoop() noexcept {
   ipc::SensorSample sample;
   uint64_t last_seq = 0;
   int64_t last_fresh_ns = 0;
+  uint64_t last_fresh_cycle = 0;
   bool have_sample = false;
   int64_t prev_wake_ns = 0;
   uint64_t cycle = 0;
@@ -572,6 +626,7 @@ void Executive::RtLoop() noexcept {
     if (fresh) {
       last_seq = sample.seq;
       last_fresh_ns = wake.woke_ns;
+      last_fresh_cycle = cycle + 1;  // this cycle's number, counted below
       have_sample = true;
       stats_.sensor_samples.store(stats_.sensor_samples.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     } else if (lockstep) {
@@ -606,6 +661,9 @@ void Executive::RtLoop() noexcept {
     } else if (supervisor_.latched()) {
       safety = Safety::kFault;
       std::copy_n(safe_u_, n_u, u);
+      // A swap while latched commits now (away from a crashed controller, say); the new
+      // controller starts, bumplessly, only after the reset.
+      if (pending_commit_) CommitCandidate(cycle);
       activated_ = false;
       if (!fresh) stats_.stale_cycles.store(stats_.stale_cycles.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     } else {
@@ -635,6 +693,7 @@ void Executive::RtLoop() noexcept {
     // 6. Telemetry record (drop and count when the ring is full).
     TelemetryRecord rec;
     rec.cycle = cycle;
+    rec.fresh_cycle = last_fresh_cycle;
     rec.t_ns = t_ns;
     rec.n_y = static_cast<uint8_t>(n_y);
     rec.n_r = static_cast<uint8_t>(n_r);

@@ -169,6 +169,12 @@ ControllerInstance::ControllerInstance(std::shared_ptr<PluginLibrary> library, c
 }
 
 ControllerInstance::~ControllerInstance() {
+  if (quarantined()) {
+    // Its code may be corrupt and its memory shared with the plugin: leave both alone, and keep
+    // the library mapped for the rest of the process (a deliberate leak, one per crash).
+    new std::shared_ptr<PluginLibrary>(std::move(library_));  // NOLINT: never freed
+    return;
+  }
   if (instance_ != nullptr) table_->destroy(instance_);
 }
 

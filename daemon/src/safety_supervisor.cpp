@@ -21,7 +21,7 @@ const char* FaultName(Fault fault) noexcept {
   return "";
 }
 
-std::string Describe(const FaultRecord& r) {
+std::string Describe(const FaultRecord& r, bool with_cycle) {
   char text[256];
   const int ch = r.channel;
   switch (r.fault) {
@@ -36,7 +36,7 @@ std::string Describe(const FaultRecord& r) {
     case Fault::kControllerCrash: std::snprintf(text, sizeof text, "the controller crashed (signal %d); it is quarantined", static_cast<int>(r.value)); break;
     case Fault::kControllerHang: std::snprintf(text, sizeof text, "the controller did not return within %.0f ms and was interrupted; it is quarantined", r.limit); break;
   }
-  return std::string(FaultName(r.fault)) + ": " + text + " at cycle " + std::to_string(r.cycle);
+  return std::string(FaultName(r.fault)) + ": " + text + (with_cycle ? " at cycle " + std::to_string(r.cycle) : "");
 }
 
 SafetyLimits::SafetyLimits() noexcept {

@@ -26,7 +26,7 @@ void Executive::TelemetryThreadMain() {
   const auto status_period = std::chrono::duration<double, std::milli>(config_.telemetry.status_period_ms);
   auto next_status = std::chrono::steady_clock::now();
   Safety last_safety = Safety::kWaitingForSensor;
-  logging::RepeatLimiter transitions(5, std::chrono::seconds(10));
+  logging::RepeatLimiter transitions(20, std::chrono::seconds(10));
 
   auto publish_status = [&](const char* mode) {
     rotorlab_msg_Status st{};
@@ -85,12 +85,15 @@ void Executive::TelemetryThreadMain() {
     while (ring_.try_pop(rec)) {
       if (rec.safety != last_safety) {
         // Transitions are logged here, never on the RT thread; a flapping sensor (an intermittent
-        // fault) would otherwise fill the journal, so at most 5 per 10 s, the rest counted.
+        // fault) would otherwise fill the journal, so at most 20 per 10 s, the rest counted.
         uint64_t suppressed = 0;
         if (transitions.Allow("safety", &suppressed)) {
           const std::string note = suppressed > 0 ? " (" + std::to_string(suppressed) + " more transitions not logged)" : "";
           if (rec.safety == Safety::kOk) event_log_->Report(Severity::kInfo, "safety", rec.cycle, "sensor data fresh, controller active" + note);
-          else event_log_->Report(Severity::kWarning, "safety", rec.cycle, std::string(SafetyName(rec.safety)) + " -> safe output" + note);
+          else {
+            const std::string since = rec.fresh_cycle > 0 ? " (last fresh sensor sample at cycle " + std::to_string(rec.fresh_cycle) + ")" : "";
+            event_log_->Report(Severity::kWarning, "safety", rec.cycle, std::string(SafetyName(rec.safety)) + " -> safe output" + since + note);
+          }
         }
         last_safety = rec.safety;
       }

@@ -7,6 +7,10 @@
 //   bad_config  throws from Configure
 //   bad_nan     NaN output after `after` cycles (parameter, default 20)
 //   bad_slow    busy-waits 5 ms per update after `after` cycles
+//   bad_throw   throws from update after `after` cycles (the SDK turns it into an error status)
+//   bad_abort   throws from a noexcept update after `after` cycles: std::terminate, abort
+//   bad_segv    writes through a null pointer after `after` cycles
+//   bad_hang    never returns from update after `after` cycles
 //   no_symbol   exports no entry point at all
 #include <chrono>
 #include <cmath>
@@ -25,6 +29,8 @@ constexpr rl_param_schema kSchema[] = {
     {"after", RL_PARAM_NUMBER, "cycles", 0, 1e9, 20, nullptr, nullptr, "cycles of good behaviour before misbehaving"},
 };
 
+[[gnu::noinline, maybe_unused]] void Throw() { throw std::runtime_error("a controller that throws"); }
+
 class TestPlugin final : public rotorlab::plugin::Controller {
  public:
   using Controller::Controller;
@@ -39,11 +45,31 @@ class TestPlugin final : public rotorlab::plugin::Controller {
     updates_ = 0;
     return RL_OK;
   }
+#if TEST_PLUGIN_KIND_bad_throw
+  rl_status Update(const rl_update_in&, rl_update_out& out) override {
+#else
   rl_status Update(const rl_update_in&, rl_update_out& out) noexcept override {
+#endif
     ++updates_;
     for (uint32_t i = 0; i < rig().n_u; ++i) out.u[i] = hold_[i];
 #if TEST_PLUGIN_KIND_bad_nan
     if (updates_ > after_) out.u[0] = std::numeric_limits<double>::quiet_NaN();
+#endif
+#if TEST_PLUGIN_KIND_bad_throw || TEST_PLUGIN_KIND_bad_abort
+    if (updates_ > after_) Throw();  // from a noexcept update (bad_abort): std::terminate
+#endif
+#if TEST_PLUGIN_KIND_bad_segv
+    if (updates_ > after_) {
+      volatile double* nowhere = nullptr;
+      *nowhere = out.u[0];
+    }
+#endif
+#if TEST_PLUGIN_KIND_bad_hang
+    if (updates_ > after_) {
+      volatile bool forever = true;
+      while (forever) {
+      }
+    }
 #endif
 #if TEST_PLUGIN_KIND_bad_slow
     if (updates_ > after_) {

@@ -98,7 +98,7 @@ class Executive {
 
  private:
   /// Why the RT thread rolled a controller back or refused a candidate.
-  enum class Reason : uint8_t { kNone, kNonFinite, kError, kBudget, kEnvelope, kAborted };
+  enum class Reason : uint8_t { kNone, kNonFinite, kError, kBudget, kEnvelope, kAborted, kCrash, kHang };
   /// The name Status `fault`, replies and logs use ("" for kNone).
   static const char* ReasonName(Reason reason) noexcept;
   struct RtRequestMessage {
@@ -161,6 +161,14 @@ class Executive {
   /// RT. Is this output (and this cycle's measurement, judged by the supervisor) acceptable?
   /// Sets *reason if not.
   bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, Reason* reason) const noexcept;
+  /// RT. Call into `c` (its update or activate) under the crash guard, visible to the hang
+  /// watchdog. A crash or an interrupted hang quarantines `c`, sets guard_failure_ and returns
+  /// RL_ERR_INTERNAL.
+  template <typename F>
+  rl_status GuardedCall(ControllerInstance* c, F&& call) noexcept;
+  /// RT. Make the pending candidate active in this cycle (with a rollback window, unless the
+  /// controller it replaces is quarantined).
+  void CommitCandidate(uint64_t cycle) noexcept;
   /// RT. Latch the fault behind a controller failure outside any rollback window.
   void LatchControllerFault(uint64_t cycle, Reason reason, rl_status status, const double* u, int64_t took_ns) noexcept;
   /// RT. Hand something to the command thread (retried next cycle if the ring is full).
@@ -238,6 +246,12 @@ class Executive {
   FaultRecord breach_{};                        // this cycle's envelope or rate breach (kNone: none)
   bool have_fresh_now_ = false;                 // the sensor is fresh this cycle (for reset)
   int64_t last_took_ns_ = 0;                    // the active controller's last update() time
+  Reason guard_failure_ = Reason::kNone;        // the last GuardedCall's crash or hang
+  int guard_signal_ = 0;                        // and its signal
+  // The hang watchdog's view (supervisor thread): when the guarded call in progress began (0:
+  // none) and a count of calls, so that it never interrupts a call that began after it looked.
+  std::atomic<int64_t> plugin_call_since_ns_{0};
+  std::atomic<uint64_t> plugin_calls_{0};
   rl_status last_status_ = RL_OK;
   bool pending_commit_ = false;
   bool reply_pending_ = false;  // a request is in progress over several cycles (shadow)

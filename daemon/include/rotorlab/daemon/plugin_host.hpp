@@ -9,6 +9,7 @@
 // Everything here is configuration time (non-RT) except ControllerInstance's Activate, Update and
 // ApplyParams, which are realtime-safe as far as the plugin honours its contract.
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -93,16 +94,25 @@ class ControllerInstance {
   rl_status Activate(const rl_seed& seed) noexcept { return table_->activate(instance_, &seed); }
   /// RT.
   rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept { return table_->update(instance_, &in, &out); }
-  /// Non-RT.
-  void Deactivate() noexcept { table_->deactivate(instance_); }
+  /// Non-RT. Nothing for a quarantined instance.
+  void Deactivate() noexcept {
+    if (!quarantined()) table_->deactivate(instance_);
+  }
+
+  /// RT-safe. This instance crashed or hung: its code is never called again (not deactivate, not
+  /// destroy), and its library is never unloaded, since its state cannot be trusted.
+  void Quarantine() noexcept { quarantined_.store(true, std::memory_order_release); }
+  [[nodiscard]] bool quarantined() const noexcept { return quarantined_.load(std::memory_order_acquire); }
 
   /// Non-RT. Validate and prepare a complete parameter set. @throws std::runtime_error with the
   /// plugin's reason (or "does not take live parameters").
   rl_param_block* PrepareParams(const std::vector<Setting>& params);
   /// RT. Exchange parameters with the block (applying it again rolls back).
   void ApplyParams(rl_param_block* block, const rl_seed& seed) noexcept { table_->apply_params(instance_, block, &seed); }
-  /// Non-RT.
-  void ReleaseParams(rl_param_block* block) noexcept { table_->release_params(instance_, block); }
+  /// Non-RT. Nothing for a quarantined instance (the block is leaked with it).
+  void ReleaseParams(rl_param_block* block) noexcept {
+    if (!quarantined()) table_->release_params(instance_, block);
+  }
 
   /// Non-RT. The plugin's JSON report of `what` ("design"); "" if it has none.
   [[nodiscard]] std::string Describe(const std::string& what) const;
@@ -120,6 +130,7 @@ class ControllerInstance {
   std::string name_, plugin_;
   std::vector<Setting> params_;  // the effective parameters (config, then live changes)
   RigShape rig_;                 // owns the limit arrays the plugin's rl_rig_info points into
+  std::atomic<bool> quarantined_{false};
 };
 
 /// Default plugin directory: <dir of this executable>/../lib/rotorlab/plugins.

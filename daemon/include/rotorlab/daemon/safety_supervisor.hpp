@@ -48,8 +48,9 @@ struct FaultRecord {
   double limit = 0.0;    ///< the limit it broke
 };
 
-/// Not realtime-safe. One line: "envelope: y[1] = 1.31 outside [-1.2, 1.2] at cycle 5120".
-std::string Describe(const FaultRecord& record);
+/// Not realtime-safe. One line: "envelope: y[1] = 1.31 outside the envelope (bound 1.2) at cycle
+/// 5120" (without the cycle for a log line that starts with it).
+std::string Describe(const FaultRecord& record, bool with_cycle = true);
 
 struct SafetyLimits {
   uint32_t n_y = 0;

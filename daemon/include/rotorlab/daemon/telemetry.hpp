@@ -23,6 +23,7 @@ const char* SafetyName(Safety s) noexcept;
 
 struct TelemetryRecord {
   uint64_t cycle = 0;
+  uint64_t fresh_cycle = 0;  ///< the cycle of the last fresh sensor sample (0: none yet)
   int64_t t_ns = 0;  ///< wake-up time relative to the executive's start [ns]
   uint8_t n_y = 0, n_r = 0, n_u = 0;
   Safety safety = Safety::kOk;

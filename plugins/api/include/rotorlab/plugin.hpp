@@ -114,8 +114,11 @@ class Controller {
   virtual void Configure(ParamSet& params) = 0;
   /// RT. Bumpless start. Must not allocate.
   virtual rl_status Activate(const rl_seed& seed) noexcept = 0;
-  /// RT. One step. Must not allocate, block or log.
-  virtual rl_status Update(const rl_update_in& in, rl_update_out& out) noexcept = 0;
+  /// RT. One step. Must not allocate, block or log. Not declared noexcept, so that an exception a
+  /// plugin lets escape becomes RL_ERR_INTERNAL (a controller_error fault) instead of std::terminate;
+  /// an override may still be noexcept, and then a throw ends in abort, which the daemon's crash
+  /// guard catches as a controller_crash.
+  virtual rl_status Update(const rl_update_in& in, rl_update_out& out) = 0;
   /// Non-RT.
   virtual rl_status Deactivate() noexcept { return RL_OK; }
   /// Non-RT. Validate a complete parameter set and build what ApplyParams will swap in.
@@ -170,7 +173,11 @@ struct Trampolines {
   }
   static rl_status Activate(rl_instance* self, const rl_seed* seed) noexcept { return reinterpret_cast<T*>(self)->Activate(*seed); }
   static rl_status Update(rl_instance* self, const rl_update_in* in, rl_update_out* out) noexcept {
-    return reinterpret_cast<T*>(self)->Update(*in, *out);
+    try {
+      return reinterpret_cast<T*>(self)->Update(*in, *out);
+    } catch (...) {  // zero cost until thrown; nothing may cross the C ABI
+      return RL_ERR_INTERNAL;
+    }
   }
   static rl_status Deactivate(rl_instance* self) noexcept { return reinterpret_cast<T*>(self)->Deactivate(); }
   static void Destroy(rl_instance* self) noexcept { delete reinterpret_cast<T*>(self); }

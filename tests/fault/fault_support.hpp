@@ -1,0 +1,143 @@
+#pragma once
+// What the fault-injection tests share: a rig of real processes (rotorlabd, rotorlab-sim) on a
+// variant of config/trms-sim.toml with the test plugins available, the CLI as a client, and JSON
+// fields picked from its answers. Every test prints its figures as "[ figure ] ...".
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.hpp"
+
+namespace rotorlab::fault {
+
+using rotorlab::testing::ChildProcess;
+inline const std::string kBin = ROTORLAB_BIN_DIR;
+
+/// The number after "key": in a flat JSON text (nullopt if absent).
+inline std::optional<double> Number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return std::nullopt;
+  return std::strtod(json.c_str() + at + key.size() + 3, nullptr);
+}
+/// The string after "key": (empty if absent).
+inline std::string Text(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":\"");
+  if (at == std::string::npos) return "";
+  const auto start = at + key.size() + 4;
+  return json.substr(start, json.find('"', start) - start);
+}
+
+inline bool WaitUntil(const std::function<bool()>& ok, double timeout_s, double poll_s = 0.02) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < until) {
+    if (ok()) return true;
+    std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
+  }
+  return ok();
+}
+
+class Rig {
+ public:
+  /// A timer-mode TRMS rig named after the test, on its own DDS domain, with the test plugins in
+  /// its plugin directory and `extra` appended to the deployment (controllers, faults).
+  Rig(const std::string& tag, int domain, const std::string& extra = "", const std::vector<std::pair<std::string, std::string>>& edits = {})
+      : dir_(rotorlab::testing::MakeScratchDir("fault-" + tag)), name_("ft-" + tag + "-" + std::to_string(getpid())) {
+    namespace fs = std::filesystem;
+    const std::string plugins = dir_ + "/plugins";
+    fs::create_directories(plugins);
+    for (const auto& src : {kBin + "/../lib/rotorlab/plugins", std::string(ROTORLAB_TEST_PLUGIN_DIR)}) {
+      for (const auto& e : fs::directory_iterator(src)) fs::copy_file(e.path(), plugins + "/" + e.path().filename().string());
+    }
+    std::vector<std::pair<std::string, std::string>> all{
+        {"name = \"trms\"", "name = \"" + name_ + "\""},
+        {"domain = 0", "domain = " + std::to_string(domain)},
+        {"timing = \"timer\"              # the daemon's clock drives the loop", "timing = \"timer\"\nplugin_dir = \"" + plugins + "\"\nrollback_window_ms = 300"}};
+    all.insert(all.end(), edits.begin(), edits.end());
+    config_ = rotorlab::testing::WriteVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir_ + "/rig.toml", all);
+    std::ofstream(config_, std::ios::app) << "\n" << extra << "\n";
+  }
+  ~Rig() {
+    for (auto* p : {&daemon_, &sim_}) {
+      if (*p && (*p)->running()) {
+        (*p)->Signal(SIGTERM);
+        (void)(*p)->WaitFor(5.0);
+      }
+    }
+  }
+
+  void StartDaemon() {
+    ++daemon_runs_;
+    const std::string tag = dir_ + "/daemon" + std::to_string(daemon_runs_);
+    daemon_ = std::make_unique<ChildProcess>(std::vector<std::string>{kBin + "/rotorlabd", "--config", config_}, tag + ".out", tag + ".err");
+  }
+  void StartSim(const std::vector<std::string>& args = {}) {
+    ++sim_runs_;
+    const std::string tag = dir_ + "/sim" + std::to_string(sim_runs_);
+    sim_log_ = tag + ".csv";
+    std::vector<std::string> argv{kBin + "/rotorlab-sim", "--config", config_, "--log", sim_log_};
+    argv.insert(argv.end(), args.begin(), args.end());
+    sim_ = std::make_unique<ChildProcess>(argv, tag + ".out", tag + ".err");
+  }
+  void Start() {
+    StartDaemon();
+    StartSim();
+    ASSERT_TRUE(WaitUntil([&] { return Safety() == "ok"; }, 30.0)) << DaemonLog();
+  }
+
+  /// `rotorlab VERB ARGS -c CONFIG --json`: {exit code, stdout}.
+  std::pair<int, std::string> Cli(std::vector<std::string> args, double timeout_s = 30.0) {
+    ++cli_runs_;
+    std::vector<std::string> argv{kBin + "/rotorlab"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"-c", config_, "--json"});
+    return rotorlab::testing::RunCapture(argv, dir_ + "/cli" + std::to_string(cli_runs_), timeout_s);
+  }
+  std::string Status() { return Cli({"status", "--timeout", "3"}).second; }
+  std::string Safety() { return Text(Status(), "safety"); }
+  std::string Latched() { return Text(Status(), "latched_fault"); }
+
+  [[nodiscard]] std::string DaemonLog() const { return daemon_ ? daemon_->Stderr() : ""; }
+  ChildProcess& daemon() { return *daemon_; }
+  ChildProcess& sim() { return *sim_; }
+  std::unique_ptr<ChildProcess>& sim_ptr() { return sim_; }
+  [[nodiscard]] const std::string& config() const { return config_; }
+  [[nodiscard]] const std::string& dir() const { return dir_; }
+  [[nodiscard]] const std::string& name() const { return name_; }
+  [[nodiscard]] const std::string& sim_log() const { return sim_log_; }
+
+ private:
+  std::string dir_, name_, config_, sim_log_;
+  std::unique_ptr<ChildProcess> daemon_, sim_;
+  int daemon_runs_ = 0, sim_runs_ = 0, cli_runs_ = 0;
+};
+
+/// The lines of the daemon's log (its Event messages) that contain `what`.
+inline std::vector<std::string> LogLines(const std::string& log, const std::string& what) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start < log.size()) {
+    size_t nl = log.find('\n', start);
+    if (nl == std::string::npos) nl = log.size();
+    const std::string line = log.substr(start, nl - start);
+    if (line.find(what) != std::string::npos) out.push_back(line);
+    start = nl + 1;
+  }
+  return out;
+}
+/// "cycle N: ..." → N (0 if none).
+inline uint64_t CycleOf(const std::string& line) {
+  const auto at = line.find("cycle ");
+  return at == std::string::npos ? 0 : std::stoull(line.substr(at + 6));
+}
+
+}  // namespace rotorlab::fault

@@ -1,0 +1,422 @@
+// Fault injection on the real stack (issue 10): processes killed, stopped and restarted,
+// misbehaving controllers, the simulator's sensor faults, a frozen monitor, a crashing commander,
+// a command flood, CPU load, and 10 000 swaps under load. Each test asserts what must hold and
+// prints its figures ("[ figure ] ..."). The RouDi test (kill -9 of RouDi, leftover shared memory
+// after a power loss) needs the machine's RouDi to itself: its own ctest entry, run alone after
+// the shared RouDi is gone.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <map>
+#include <string>
+#include <thread>
+
+#include "fault_support.hpp"
+#include "lockstep_stack.hpp"
+#include "rotorlab/ipc/dds.hpp"
+#include "sim_log_reader.hpp"
+
+#include <filesystem>
+
+namespace rotorlab::fault {
+namespace {
+
+TEST(Fault, KillingTheSimulatorRepeatedlyLatchesTheSafeOutputUntilAReset) {
+  Rig rig("killsim", 70);
+  rig.Start();
+  const double timeout_cycles = 50.0;  // executive.sensor_timeout_ms at 1 kHz
+  for (int round = 1; round <= 3; ++round) {
+    const auto t_kill = std::chrono::steady_clock::now();
+    rig.sim().Signal(SIGKILL);
+    (void)rig.sim().WaitFor(5.0);
+    // The supervisor's transition: "cycle N: sensor_stale -> safe output (last fresh sensor sample at cycle M)".
+    std::vector<std::string> stale;
+    ASSERT_TRUE(WaitUntil([&] { return (stale = LogLines(rig.DaemonLog(), "sensor_stale -> safe output")).size() >= static_cast<size_t>(round); }, 5.0))
+        << rig.DaemonLog();
+    const std::string& line = stale[static_cast<size_t>(round) - 1];
+    const uint64_t safe_at = CycleOf(line);
+    const uint64_t last_fresh = std::stoull(line.substr(line.find("at cycle ") + 9));
+    ASSERT_TRUE(WaitUntil([&] { return rig.Latched() == "sensor_stale"; }, 5.0)) << rig.Status();
+    const double latched_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kill).count();
+    std::printf("[ figure ] round %d: last fresh sample at cycle %llu, safe output from cycle %llu (%llu cycles later; timeout %g); latched within %.2f s\n",
+                round, static_cast<unsigned long long>(last_fresh), static_cast<unsigned long long>(safe_at),
+                static_cast<unsigned long long>(safe_at - last_fresh), timeout_cycles, latched_after_s);
+    EXPECT_LE(static_cast<double>(safe_at - last_fresh), timeout_cycles + 2) << "safe output within 2 cycles of staleness";
+    EXPECT_TRUE(rig.daemon().running()) << "the daemon never exits";
+
+    // The simulator comes back: fresh samples, but the fault stays latched until a reset.
+    rig.StartSim();
+    ASSERT_TRUE(WaitUntil([&] { return Number(rig.Status(), "sensor_samples").value_or(0) > 0 && rig.sim().running(); }, 10.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    const std::string latched = rig.Status();
+    EXPECT_EQ(Text(latched, "safety"), "fault") << latched;
+    EXPECT_EQ(Text(latched, "latched_fault"), "sensor_stale") << latched;
+    const auto [rc, reply] = rig.Cli({"reset"});
+    EXPECT_EQ(rc, 0) << reply;
+    EXPECT_NE(reply.find("fault sensor_stale cleared"), std::string::npos) << reply;
+    ASSERT_TRUE(WaitUntil([&] { return rig.Safety() == "ok"; }, 5.0)) << rig.Status();
+  }
+  EXPECT_EQ(Number(rig.Status(), "faults").value_or(0), 3.0);
+}
+
+TEST(Fault, StoppingTheDaemonLeavesTheRigToTheSimulatorsCommandTimeout) {
+  Rig rig("stopd", 71);
+  rig.Start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // 0.6 s: longer than the simulator's 100 ms command timeout, shorter than RouDi's 1.5 s
+  // keep-alive (beyond which RouDi declares the daemon dead: docs/reliability.md).
+  rig.daemon().Signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  rig.daemon().Signal(SIGCONT);
+  ASSERT_TRUE(WaitUntil([&] { return rig.Safety() == "ok"; }, 5.0)) << rig.Status();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_TRUE(rig.daemon().running());
+  rig.sim().Signal(SIGTERM);
+  ASSERT_EQ(rig.sim().WaitFor(10.0), 0);
+  const std::string summary = rig.sim().Stdout();
+  EXPECT_GE(Number(summary, "command_timeouts").value_or(0), 1.0) << summary;
+  // In the simulator's log: the last command held, then the safe output (0, 0) for the rest of
+  // the stop. The hold is the command timeout.
+  const auto log = rotorlab::testing::ReadSimLog(rig.sim_log());
+  size_t best_start = 0, best_len = 0;
+  for (size_t k = 0; k < log.rows.size();) {
+    size_t j = k;
+    while (j < log.rows.size() && log.At(j, "u_main") == 0.0 && log.At(j, "u_tail") == 0.0) ++j;
+    if (j - k > best_len) {
+      best_len = j - k;
+      best_start = k;
+    }
+    k = j + 1;
+  }
+  ASSERT_GT(best_len, 300U) << "the safe output while the daemon was stopped";
+  size_t held = 0;
+  for (size_t k = best_start - 1; k > 0 && log.At(k, "u_main") == log.At(best_start - 1, "u_main") && log.At(k, "u_tail") == log.At(best_start - 1, "u_tail"); --k) ++held;
+  std::printf("[ figure ] daemon stopped 0.6 s: the last command held %zu periods, then the safe output for %zu periods; daemon resumed\n", held, best_len);
+  EXPECT_LE(held, 100U + 2U) << "the simulator's command timeout (100 ms) makes the rig safe";
+  EXPECT_GE(held, 90U);
+}
+
+struct Misbehaviour {
+  const char* controller;
+  const char* fault;
+};
+
+TEST(Fault, ControllersThatThrowReturnNanHangOrCrashAreCaughtAndTheDaemonLives) {
+  std::string extra;
+  for (const char* kind : {"bad_throw", "bad_nan", "bad_hang", "bad_segv", "bad_abort"}) {
+    extra += std::string("[controllers.") + kind + "]\nplugin = \"" + kind + "\"\n[controllers." + kind + ".params]\nafter = 1000\n";
+  }
+  extra += "[controllers.early_segv]\nplugin = \"bad_segv\"\n[controllers.early_segv.params]\nafter = 10\n";
+  Rig rig("plugins", 72, extra);
+  rig.Start();
+  for (const Misbehaviour m : {Misbehaviour{"bad_throw", "controller_error"}, Misbehaviour{"bad_nan", "non_finite_output"},
+                               Misbehaviour{"bad_hang", "controller_hang"}, Misbehaviour{"bad_segv", "controller_crash"},
+                               Misbehaviour{"bad_abort", "controller_crash"}}) {
+    const auto [rc, swap] = rig.Cli({"swap", m.controller});
+    ASSERT_EQ(rc, 0) << swap;
+    const auto effective = static_cast<uint64_t>(Number(swap, "effective_cycle").value_or(0));
+    std::string st;
+    ASSERT_TRUE(WaitUntil([&] { return Text(st = rig.Status(), "latched_fault") == m.fault; }, 10.0)) << m.controller << ": " << st << rig.DaemonLog();
+    const auto at = static_cast<uint64_t>(Number(st, "latched_cycle").value_or(0));
+    std::printf("[ figure ] %-9s -> %-17s latched at cycle %llu, %llu cycles after the swap (misbehaves at update 1001): %s\n", m.controller, m.fault,
+                static_cast<unsigned long long>(at), static_cast<unsigned long long>(at - effective), Text(st, "latched_detail").c_str());
+    EXPECT_EQ(at, effective + 1000) << "found, and the safe output applied, in the cycle it misbehaved";
+    EXPECT_EQ(Text(st, "safety"), "fault");
+    ASSERT_TRUE(rig.daemon().running()) << rig.DaemonLog();
+    // A reset alone is refused while the crashed controller is the active one (quarantined).
+    if (std::string(m.fault) == "controller_crash" || std::string(m.fault) == "controller_hang") {
+      const auto [rc_refused, refused] = rig.Cli({"reset"});
+      EXPECT_EQ(rc_refused, 4) << refused;
+    }
+    // Away from it, then the reset: the rig is controlled again.
+    const auto [rc_back, back] = rig.Cli({"swap", "pid"});
+    EXPECT_EQ(rc_back, 0) << back;
+    const auto [rc_reset, reset] = rig.Cli({"reset"});
+    EXPECT_EQ(rc_reset, 0) << reset;
+    ASSERT_TRUE(WaitUntil([&] { return rig.Safety() == "ok"; }, 5.0)) << rig.Status();
+  }
+  // Inside the rollback window a crash rolls back to the previous controller in the same cycle:
+  // no latched fault, the rig never without a controller.
+  const uint64_t rollbacks = static_cast<uint64_t>(Number(rig.Status(), "rollbacks").value_or(0));
+  const auto [rc, swap] = rig.Cli({"swap", "early_segv"});
+  ASSERT_EQ(rc, 0) << swap;
+  std::string st;
+  ASSERT_TRUE(WaitUntil([&] { return Number(st = rig.Status(), "rollbacks").value_or(0) > static_cast<double>(rollbacks); }, 10.0)) << st;
+  EXPECT_EQ(Text(st, "fault"), "controller_crash") << st;
+  EXPECT_EQ(Text(st, "latched_fault"), "") << st;
+  EXPECT_EQ(Text(st, "safety"), "ok") << st;
+  EXPECT_EQ(Text(st, "controller"), "pid") << st;
+  const auto rolled = LogLines(rig.DaemonLog(), "rolled back (controller_crash)");
+  ASSERT_FALSE(rolled.empty()) << rig.DaemonLog();
+  std::printf("[ figure ] early_segv inside the window: %s\n", rolled.back().c_str());
+  EXPECT_TRUE(rig.daemon().running());
+}
+
+// The simulator's sensor faults, in lockstep (reproducible): what the supervisor sees and what it
+// cannot. Each kind runs on its own; the fault starts at 2 s, at sample 2000, the daemon's cycle 2001.
+TEST(Fault, EverySensorFaultTypeOfTheSimulator) {
+  struct Case {
+    std::string kind, extra, expect;  // expect: the latched fault, "" = none (undetectable or harmless)
+  };
+  const std::vector<Case> cases{
+      {"nan", "channel = \"el\"", "sensor_invalid"},
+      {"out_of_range", "channel = \"el\"\nvalue = 2.0", "envelope"},
+      {"stuck", "channel = \"el\"", ""},
+      {"delayed", "channel = \"el\"\ndelay_ms = 30.0", ""},
+      {"intermittent", "probability = 0.3", ""},
+  };
+  for (const auto& c : cases) {
+    const std::string dir = rotorlab::testing::MakeScratchDir("fault-sensor-" + c.kind);
+    const std::string rig = "ft-sensor-" + c.kind + "-" + std::to_string(getpid());
+    const std::string config = rotorlab::testing::WriteVariant(
+        std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-lockstep.toml", dir + "/rig.toml",
+        {{"name = \"trms-lockstep\"", "name = \"" + rig + "\""}, {"domain = 0", "domain = 73"},
+         {"controller = \"pid\"            # active at start: one of [controllers.*]",
+          "controller = \"pid\"\noutput_min = [-3.5, -1.2]\noutput_max = [3.5, 1.2]"}});
+    std::ofstream(config, std::ios::app) << "\n[[sim.faults]]\nkind = \"" << c.kind << "\"\nstart_s = 2.0\nduration_s = 0.5\n" << c.extra << "\n";
+    const auto run = rotorlab::testing::RunLockstep(config, dir, c.kind, 4.0);
+    const std::string log = ChildProcess::ReadFile(dir + "/" + c.kind + "-daemon.err");
+    const auto faults = LogLines(log, "safe output until `rotorlab reset`");
+    if (c.expect.empty()) {
+      EXPECT_TRUE(faults.empty()) << c.kind << ": " << log;
+      std::printf("[ figure ] %-12s no fault latched (%s)\n", c.kind.c_str(),
+                  c.kind == "intermittent" ? "lockstep waits for the next sample" : "plausible values, advancing sequence numbers: undetectable by design");
+    } else {
+      ASSERT_EQ(faults.size(), 1U) << c.kind << ": " << log;
+      EXPECT_NE(faults[0].find(c.expect + ":"), std::string::npos) << faults[0];
+      EXPECT_EQ(CycleOf(faults[0]), 2001U) << faults[0];
+      std::printf("[ figure ] %-12s %s\n", c.kind.c_str(), faults[0].substr(faults[0].find("cycle ")).c_str());
+    }
+  }
+}
+
+TEST(Fault, AFrozenMonitorDoesNotSlowTheRig) {
+  Rig rig("frozen", 74);
+  rig.Start();
+  ChildProcess events({kBin + "/rotorlab", "events", "-c", rig.config(), "--json"}, rig.dir() + "/ev.out", rig.dir() + "/ev.err");
+  ChildProcess monitor({kBin + "/rotorlab", "monitor", "-c", rig.config(), "--json", "--timeout", "60"}, rig.dir() + "/mon.out", rig.dir() + "/mon.err");
+  ASSERT_TRUE(WaitUntil([&] { return monitor.Stdout().find("\"cycle\"") != std::string::npos; }, 10.0));
+  const double dropped0 = Number(rig.Status(), "telemetry_dropped").value_or(-1);
+  events.Signal(SIGSTOP);
+  monitor.Signal(SIGSTOP);
+  // While they are frozen: commands answered, events produced, State flowing to another monitor.
+  for (int i = 0; i < 10; ++i) {
+    const auto [rc, out] = rig.Cli({"set", "reference", i % 2 == 0 ? "0.25,0.3" : "0.2,0.3"});
+    EXPECT_EQ(rc, 0) << out;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto [rc, samples] = rig.Cli({"monitor", "--count", "200"});
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(rc, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const std::string st = rig.Status();
+  std::printf("[ figure ] two readers frozen for %.1f s: 10 commands answered, 200 State samples to another monitor in %.2f s, telemetry dropped %g -> %g\n",
+              took + 2.0, took, dropped0, Number(st, "telemetry_dropped").value_or(-1));
+  EXPECT_EQ(Number(st, "telemetry_dropped").value_or(-1), dropped0);
+  EXPECT_EQ(Text(st, "safety"), "ok");
+  events.Signal(SIGCONT);
+  monitor.Signal(SIGCONT);
+  events.Signal(SIGTERM);
+  monitor.Signal(SIGTERM);
+  EXPECT_TRUE(rig.daemon().running());
+}
+
+TEST(Fault, ACommanderThatCrashesMidCommand) {
+  Rig rig("commander", 75);
+  rig.Start();
+  ChildProcess shadow({kBin + "/rotorlab", "shadow", "pid_b", "--cycles", "3000", "-c", rig.config()}, rig.dir() + "/sh.out", rig.dir() + "/sh.err");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  shadow.Signal(SIGKILL);
+  (void)shadow.WaitFor(5.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto [rc, swap] = rig.Cli({"swap", "pid_b", "--timeout", "10"});
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(rc, 0) << swap;
+  std::printf("[ figure ] the next commander's swap answered %.2f s later (after the orphaned 3 s shadow): %s\n", took, Text(swap, "message").c_str());
+  EXPECT_TRUE(WaitUntil([&] { return Text(rig.Status(), "controller") == "pid_b"; }, 5.0)) << rig.Status();
+  EXPECT_TRUE(rig.daemon().running());
+}
+
+// A DDS writer of this process, as fast as it can, without waiting for replies.
+TEST(Fault, ACommandFloodLeavesTheRtLoopAlone) {
+  Rig rig("flood", 76);
+  rig.Start();
+  const std::string before = rig.Status();
+  constexpr int kCommands = 5000;
+  uint64_t replies = 0, ok = 0;
+  double seconds = 0;
+  {
+    rotorlab::ipc::DdsParticipant dds(76, true);
+    rotorlab::ipc::DdsWriter writer(dds, &rotorlab_msg_Command_desc, rotorlab::ipc::kCommandTopic, rotorlab::ipc::TopicQos::kCommand);
+    rotorlab::ipc::DdsReader reader(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand, 1 << 14);
+    ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
+    double values[2] = {0.2, 0.3};
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kCommands; ++i) {
+      rotorlab_msg_Command cmd{};
+      rotorlab::ipc::CopyString(cmd.rig, rig.name());
+      rotorlab::ipc::CopyString(cmd.client, "flood");
+      cmd.id = static_cast<uint64_t>(i) + 1;
+      rotorlab::ipc::CopyString(cmd.verb, "reference");
+      rotorlab::ipc::BindSequence(cmd.values, values, 2);
+      (void)writer.Write(&cmd);
+    }
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Until every command is answered, or 2 s pass without a new reply.
+    auto last_reply = std::chrono::steady_clock::now();
+    WaitUntil([&] {
+      const uint64_t n = replies;
+      reader.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
+        ++replies;
+        ok += r.result == 0;
+      });
+      if (replies != n) last_reply = std::chrono::steady_clock::now();
+      return replies >= static_cast<uint64_t>(kCommands) || std::chrono::steady_clock::now() - last_reply > std::chrono::seconds(2);
+    }, 60.0, 0.1);
+  }
+  const auto [rc, after_cmd] = rig.Cli({"set", "reference", "0.2,0.3"});
+  const std::string after = rig.Status();
+  std::printf("[ figure ] %d commands written in %.2f s (%.0f/s): %llu answered (%llu applied), the rest dropped by the reader's keep-last 32; "
+              "stale cycles %g -> %g, overruns %g -> %g\n",
+              kCommands, seconds, kCommands / seconds, static_cast<unsigned long long>(replies), static_cast<unsigned long long>(ok),
+              Number(before, "stale_cycles").value_or(-1), Number(after, "stale_cycles").value_or(-1), Number(before, "overruns").value_or(-1),
+              Number(after, "overruns").value_or(-1));
+  EXPECT_EQ(rc, 0) << "a command after the flood is answered: " << after_cmd;
+  EXPECT_GT(replies, 0U);
+  EXPECT_EQ(Number(after, "stale_cycles"), Number(before, "stale_cycles")) << "the RT loop never went without its sensor";
+  EXPECT_EQ(Text(after, "safety"), "ok");
+  EXPECT_TRUE(rig.daemon().running());
+}
+
+// stress-ng on both CPUs at normal priority while the rig runs at 1 kHz, SCHED_FIFO.
+TEST(FaultLoad, CpuLoadWithStressNg) {
+  Rig rig("stress", 77);
+  rig.Start();
+  (void)rig.Cli({"timing", "reset"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string before = rig.Status();
+  ChildProcess stress({"stress-ng", "--cpu", "2", "--timeout", "8s", "--quiet"}, rig.dir() + "/stress.out", rig.dir() + "/stress.err");
+  ASSERT_EQ(stress.WaitFor(30.0), 0) << stress.Stderr();
+  const std::string after = rig.Status();
+  const double cycles = Number(after, "cycle").value_or(0) - Number(before, "cycle").value_or(0);
+  const double samples = Number(after, "sensor_samples").value_or(0) - Number(before, "sensor_samples").value_or(0);
+  const std::string wake = after.substr(after.find("\"wake_latency_us\""));
+  std::printf("[ figure ] 8 s of stress-ng --cpu 2: %.0f cycles, %.0f fresh samples (%.2f %%), overruns %g, missed %g, stale cycles %g, "
+              "wake latency p99 %.0f us, max %.0f us\n",
+              cycles, samples, 100.0 * samples / std::max(1.0, cycles), Number(after, "overruns").value_or(-1), Number(after, "missed").value_or(-1),
+              Number(after, "stale_cycles").value_or(-1), Number(wake, "p99").value_or(-1), Number(wake, "max").value_or(-1));
+  EXPECT_EQ(Text(after, "safety"), "ok") << after;
+  EXPECT_EQ(Text(after, "latched_fault"), "") << after;
+  EXPECT_GT(samples, 0.98 * cycles) << "the RT loop kept its sensor";
+  EXPECT_TRUE(rig.daemon().running());
+}
+
+TEST(FaultLoad, TenThousandSwapsUnderLoad) {
+  Rig rig("swaps", 78);
+  rig.Start();
+  const int swaps = std::getenv("ROTORLAB_FAULT_SWAPS") != nullptr ? std::atoi(std::getenv("ROTORLAB_FAULT_SWAPS")) : 10000;
+  ChildProcess stress({"stress-ng", "--cpu", "2", "--timeout", "600s", "--quiet"}, rig.dir() + "/stress.out", rig.dir() + "/stress.err");
+  const std::string before = rig.Status();
+  int ok = 0;
+  double max_s = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    rotorlab::ipc::DdsParticipant dds(78, true);
+    rotorlab::ipc::DdsWriter writer(dds, &rotorlab_msg_Command_desc, rotorlab::ipc::kCommandTopic, rotorlab::ipc::TopicQos::kCommand);
+    rotorlab::ipc::DdsReader reader(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand);
+    ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
+    for (int i = 0; i < swaps; ++i) {
+      rotorlab_msg_Command cmd{};
+      rotorlab::ipc::CopyString(cmd.rig, rig.name());
+      rotorlab::ipc::CopyString(cmd.client, "swapper");
+      cmd.id = static_cast<uint64_t>(i) + 1;
+      rotorlab::ipc::CopyString(cmd.verb, "swap");
+      rotorlab::ipc::CopyString(cmd.target, i % 2 == 0 ? "pid_b" : "pid");
+      const auto s0 = std::chrono::steady_clock::now();
+      ASSERT_TRUE(writer.Write(&cmd));
+      bool answered = false;
+      while (!answered && std::chrono::steady_clock::now() - s0 < std::chrono::seconds(10)) {
+        reader.WaitForData(0.5);
+        reader.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
+          if (r.id != cmd.id) return;
+          answered = true;
+          ok += r.result == 0;
+        });
+      }
+      ASSERT_TRUE(answered) << "swap " << i << " unanswered";
+      max_s = std::max(max_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count());
+    }
+  }
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stress.Signal(SIGTERM);
+  (void)stress.WaitFor(10.0);
+  std::string after;
+  WaitUntil([&] { return Number(after = rig.Status(), "swaps").value_or(0) - Number(before, "swaps").value_or(0) >= swaps; }, 5.0);
+  std::printf("[ figure ] %d swaps under stress-ng --cpu 2 in %.1f s (%.0f/s, slowest reply %.1f ms): %d applied, rollbacks %g, stale cycles %g -> %g, "
+              "safety %s\n",
+              swaps, total_s, swaps / total_s, 1e3 * max_s, ok, Number(after, "rollbacks").value_or(-1), Number(before, "stale_cycles").value_or(-1),
+              Number(after, "stale_cycles").value_or(-1), Text(after, "safety").c_str());
+  EXPECT_EQ(ok, swaps);
+  EXPECT_EQ(Number(after, "swaps").value_or(0) - Number(before, "swaps").value_or(0), static_cast<double>(swaps));
+  EXPECT_EQ(Number(after, "rollbacks").value_or(-1), 0.0);
+  EXPECT_EQ(Text(after, "safety"), "ok") << after;
+  EXPECT_TRUE(rig.daemon().running());
+}
+
+size_t IceoryxShmEntries() {
+  size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) n += e.path().filename().string().find("iceoryx") != std::string::npos;
+  return n;
+}
+
+TEST(RoudiFault, KillingRoudiLeavesTheRigRunningAndAPowerLossLeavesNothingThatBlocksAStart) {
+  if (std::system("pgrep -x iox-roudi > /dev/null") == 0) GTEST_SKIP() << "an iox-roudi that this test did not start is running; it will not be killed";
+  const std::string dir = rotorlab::testing::MakeScratchDir("fault-roudi");
+  auto roudi = std::make_unique<ChildProcess>(std::vector<std::string>{"iox-roudi", "-l", "warning"}, dir + "/roudi1.out", dir + "/roudi1.err");
+  ASSERT_TRUE(WaitUntil([] { return std::filesystem::exists("/dev/shm/iceoryx_mgmt"); }, 10.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Rig rig("roudi", 79);
+  rig.Start();
+  const double samples0 = Number(rig.Status(), "sensor_samples").value_or(0);
+  roudi->Signal(SIGKILL);
+  (void)roudi->WaitFor(5.0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const std::string st = rig.Status();
+  const double samples = Number(st, "sensor_samples").value_or(0) - samples0;
+  std::printf("[ figure ] kill -9 of iox-roudi: 2 s later the daemon and simulator run on, %.0f fresh samples since, safety %s\n", samples,
+              Text(st, "safety").c_str());
+  EXPECT_TRUE(rig.daemon().running());
+  EXPECT_TRUE(rig.sim().running());
+  EXPECT_EQ(Text(st, "safety"), "ok") << st;
+  EXPECT_GT(samples, 1500.0) << "the shared memory they hold keeps working without RouDi";
+
+  // A power loss: everything gone at once, the shared memory files left behind.
+  rig.daemon().Signal(SIGKILL);
+  rig.sim().Signal(SIGKILL);
+  (void)rig.daemon().WaitFor(5.0);
+  (void)rig.sim().WaitFor(5.0);
+  const size_t leftover = IceoryxShmEntries();
+  EXPECT_GT(leftover, 0U) << "nothing left behind: the test would prove nothing";
+  const auto t0 = std::chrono::steady_clock::now();
+  roudi = std::make_unique<ChildProcess>(std::vector<std::string>{"iox-roudi", "-l", "warning"}, dir + "/roudi2.out", dir + "/roudi2.err");
+  ASSERT_TRUE(WaitUntil([] { return std::filesystem::exists("/dev/shm/iceoryx_mgmt"); }, 10.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  rig.StartDaemon();
+  rig.StartSim();
+  ASSERT_TRUE(WaitUntil([&] { return rig.Safety() == "ok"; }, 30.0)) << rig.DaemonLog() << roudi->Stderr();
+  std::printf("[ figure ] power loss with %zu iceoryx files left in /dev/shm: a clean start (RouDi, daemon, simulator) controls the rig again after %.1f s\n",
+              leftover, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  rig.daemon().Signal(SIGTERM);
+  EXPECT_EQ(rig.daemon().WaitFor(5.0), 0);
+  rig.sim().Signal(SIGTERM);
+  (void)rig.sim().WaitFor(5.0);
+  roudi->Signal(SIGTERM);
+  (void)roudi->WaitFor(10.0);
+}
+
+}  // namespace
+}  // namespace rotorlab::fault
