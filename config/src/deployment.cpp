@@ -223,6 +223,10 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.safety.hang_ms = safety.Number("hang_ms", 100.0, 1.0, 60000.0, "ms");
   safety.Finish();
 
+  Section commands = top.Table("commands");
+  d.commands.max_age_s = commands.Number("max_age_s", 10.0, 0.1, 3600.0, "s");
+  commands.Finish();
+
   Section rt = top.Table("rt");
   d.rt.priority = rt.Integer("priority", 80, 0, 99);
   d.rt.cpu = rt.Integer("cpu", -1, -1, 1023);

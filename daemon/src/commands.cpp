@@ -11,51 +11,11 @@
 #include <thread>
 
 #include "rotorlab/common/json.hpp"
+#include "rotorlab/common/time.hpp"
 #include "rotorlab/daemon/executive.hpp"
 
 namespace rotorlab::daemon {
 namespace {
-
-// "key=value" lines (or ';'-separated) into settings: true/false, numbers, "a,b,c" arrays, text.
-std::vector<Setting> ParseSets(const std::string& text) {
-  std::vector<Setting> out;
-  std::string line;
-  std::istringstream in(text);
-  while (std::getline(in, line, '\n')) {
-    std::istringstream parts(line);
-    std::string item;
-    while (std::getline(parts, item, ';')) {
-      if (item.empty()) continue;
-      const auto eq = item.find('=');
-      if (eq == std::string::npos || eq == 0) throw std::invalid_argument("expected key=value, got \"" + item + "\"");
-      Setting s;
-      s.key = item.substr(0, eq);
-      const std::string v = item.substr(eq + 1);
-      char* end = nullptr;
-      const double number = std::strtod(v.c_str(), &end);
-      if (v == "true" || v == "false") {
-        s.value = v == "true";
-      } else if (!v.empty() && end == v.c_str() + v.size()) {
-        if (!std::isfinite(number)) throw std::invalid_argument("parameter '" + s.key + "': not a finite number");
-        s.value = number;
-      } else if (v.find(',') != std::string::npos) {
-        std::vector<double> numbers;
-        std::istringstream list(v);
-        for (std::string cell; std::getline(list, cell, ',');) {
-          char* e = nullptr;
-          const double x = std::strtod(cell.c_str(), &e);
-          if (cell.empty() || e != cell.c_str() + cell.size() || !std::isfinite(x)) throw std::invalid_argument("parameter '" + s.key + "': bad number list");
-          numbers.push_back(x);
-        }
-        s.value = numbers;
-      } else {
-        s.value = v;
-      }
-      out.push_back(std::move(s));
-    }
-  }
-  return out;
-}
 
 void SettingJson(json::Writer& w, const Setting& s) {
   w.Key(s.key);
@@ -168,6 +128,7 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
   RtReplyMessage reply{};
   auto refused = [](CommandResult code, std::string why) { return CommandOutcome{code, std::move(why), 0, ""}; };
   const std::string active = active_controller();
+  if (auto refusal = ValidateCommand(req, config_, rig_.n_r)) return *refusal;
 
   if (req.verb == "timing_reset") {
     msg.kind = RtRequestMessage::kTimingReset;
@@ -197,17 +158,7 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     stop_requested_.store(true);
     return {CommandResult::kOk, "stopping: the rig goes to its safe output", stats_.cycle.load() + 1, ""};
   }
-  if (req.verb == "reference") {
-    if (req.values.size() != rig_.n_r) {
-      return refused(CommandResult::kInvalid, "expected " + std::to_string(rig_.n_r) + " reference values, got " + std::to_string(req.values.size()));
-    }
-    for (size_t i = 0; i < req.values.size(); ++i) {
-      const double v = req.values[i];
-      const double lo = i < config_.rig.output_min.size() ? config_.rig.output_min[i] : -1e12;
-      const double hi = i < config_.rig.output_max.size() ? config_.rig.output_max[i] : 1e12;
-      if (!std::isfinite(v) || v < lo || v > hi) return refused(CommandResult::kInvalid, "reference " + std::to_string(i) + " is not finite or outside the rig's envelope");
-    }
-    if (!std::isfinite(req.ramp_s) || req.ramp_s < 0.0 || req.ramp_s > 3600.0) return refused(CommandResult::kInvalid, "ramp must be 0..3600 s");
+  if (req.verb == "reference") {  // count, finiteness, envelope and ramp checked by ValidateCommand
     msg.kind = RtRequestMessage::kReference;
     msg.n_values = static_cast<uint32_t>(req.values.size());
     std::copy(req.values.begin(), req.values.end(), msg.values);
@@ -217,17 +168,9 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     return out;
   }
   if (req.verb == "swap" || req.verb == "shadow") {
-    const config::ControllerConfig* cfg = config_.FindController(req.target);
-    if (cfg == nullptr) {
-      std::string known;
-      for (const auto& c : config_.controllers) known += (known.empty() ? "" : ", ") + c.name;
-      return refused(CommandResult::kInvalid, "no controller '" + req.target + "' in the deployment (configured: " + known + ")");
-    }
+    const config::ControllerConfig* cfg = config_.FindController(req.target);  // exists: ValidateCommand
     if (req.target == active) return refused(CommandResult::kRefused, "'" + req.target + "' is already active");
     const double shadow = req.values.empty() ? (req.verb == "shadow" ? 1000.0 : 0.0) : req.values[0];
-    if (!std::isfinite(shadow) || shadow < 0 || shadow > 600.0 * config_.executive.rate_hz || (req.verb == "shadow" && shadow < 1)) {
-      return refused(CommandResult::kInvalid, "shadow cycles must be 1..600 s worth of cycles (0 for a swap without shadow)");
-    }
     // Off the RT thread: load (a rebuilt file is a new library), create, configure, check.
     try {
       msg.candidate = NewInstance(*cfg);
@@ -343,8 +286,7 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
     out.message = "parameters of '" + name + "' version " + std::to_string(history.size()) + " in effect";
     return out;
   }
-  return refused(CommandResult::kUnknownVerb,
-                 "unknown verb \"" + req.verb + "\" (known: swap, shadow, reference, params, params_rollback, reset, stop, timing_reset)");
+  return refused(CommandResult::kUnknownVerb, "unknown verb \"" + req.verb + "\"");  // not reached: ValidateCommand knows the verbs
 }
 
 void Executive::ReloadParameters() {
@@ -378,6 +320,19 @@ void Executive::CommandThreadMain() {
     if (!command_reader_->WaitForData(0.05)) continue;
     command_reader_->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& cmd) {
       if (config_.rig.name != cmd.rig) return;  // another rig's command on the same domain
+      // Expired, from the future, or a replay: refused before anything else looks at it.
+      if (auto stale = replay_guard_.Check(cmd.client, cmd.id, cmd.issued_unix_ns, RealtimeNowNs())) {
+        rotorlab_msg_CommandReply r{};
+        ipc::CopyString(r.rig, config_.rig.name);
+        ipc::CopyString(r.client, cmd.client);
+        r.id = cmd.id;
+        r.result = static_cast<int32_t>(stale->result);
+        ipc::CopyString(r.message, stale->message);
+        (void)reply_writer_->Write(&r);
+        event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} {}", std::string(cmd.verb), std::string(cmd.client), stale->message),
+                           std::string(cmd.client));
+        return;
+      }
       CommandRequest req;
       req.verb = cmd.verb;
       req.target = cmd.target;

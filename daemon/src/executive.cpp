@@ -44,6 +44,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   limits.stale_fault_ns = static_cast<int64_t>(config_.safety.stale_fault_ms * 1e6);
   limits.budget_strikes = static_cast<uint32_t>(config_.safety.budget_strikes);
   supervisor_ = SafetySupervisor(limits);
+  replay_guard_ = ReplayGuard(config_.commands.max_age_s);
   budget_ns_ = static_cast<int64_t>(config_.executive.controller_budget_us * 1e3);
   window_cycles_ = static_cast<uint64_t>(std::llround(config_.executive.rollback_window_ms * 1e-3 * config_.executive.rate_hz));
 

@@ -17,6 +17,7 @@
 
 #include "fault_support.hpp"
 #include "lockstep_stack.hpp"
+#include "rotorlab/common/time.hpp"
 #include "rotorlab/ipc/dds.hpp"
 #include "sim_log_reader.hpp"
 
@@ -241,6 +242,71 @@ TEST(Fault, ACommanderThatCrashesMidCommand) {
   EXPECT_TRUE(rig.daemon().running());
 }
 
+// The bad-command table of daemon/tests/command_validation_test.cpp, sent to a running daemon:
+// through the CLI, and raw over DDS for what the CLI never sends (expired, replayed).
+TEST(Fault, BadCommandsAreRefusedAndChangeNothing) {
+  Rig rig("badcmd", 80, "", {{"controller = \"pid\"            # active at start: one of [controllers.*]", "controller = \"pid\"\noutput_min = [-3.5, -1.2]\noutput_max = [3.5, 1.2]"}});
+  rig.Start();
+  const std::string before = rig.Status();
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{{"set", "reference", "0.2,5"},
+                                                                                   {"set", "reference", "nan,0.3"},
+                                                                                   {"set", "reference", "0.2"},
+                                                                                   {"swap", "../../tmp/evil"},
+                                                                                   {"swap", "nope"},
+                                                                                   {"shadow", "pid_b", "--cycles", "0"},
+                                                                                   {"params", "pid", "--set", "kp=nan"},
+                                                                                   {"params", "../pid"}}) {
+    const auto [rc, out] = rig.Cli(bad);
+    EXPECT_NE(rc, 0) << bad[0] << " " << bad[1] << " was accepted: " << out;
+  }
+  rotorlab::ipc::DdsParticipant dds(80, true);
+  rotorlab::ipc::DdsWriter writer(dds, &rotorlab_msg_Command_desc, rotorlab::ipc::kCommandTopic, rotorlab::ipc::TopicQos::kCommand);
+  rotorlab::ipc::DdsReader reader(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand);
+  ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
+  auto send = [&](uint64_t id, double az, int64_t issued) {
+    double values[2] = {az, 0.3};
+    rotorlab_msg_Command cmd{};
+    rotorlab::ipc::CopyString(cmd.rig, rig.name());
+    rotorlab::ipc::CopyString(cmd.client, "replayer");
+    cmd.id = id;
+    rotorlab::ipc::CopyString(cmd.verb, "reference");
+    rotorlab::ipc::BindSequence(cmd.values, values, 2);
+    cmd.issued_unix_ns = issued;
+    EXPECT_TRUE(writer.Write(&cmd));
+    std::string message;
+    int result = -1;
+    WaitUntil([&] {
+      reader.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
+        if (r.id == id) {
+          message = r.message;
+          result = r.result;
+        }
+      });
+      return result >= 0;
+    }, 10.0);
+    return std::make_pair(result, message);
+  };
+  const int64_t now = rotorlab::RealtimeNowNs();
+  const auto expired = send(1, 0.35, now - 60'000'000'000LL);
+  EXPECT_EQ(expired.first, 3) << expired.second;
+  EXPECT_NE(expired.second.find("expired"), std::string::npos) << expired.second;
+  const auto first = send(2, 0.25, rotorlab::RealtimeNowNs());
+  EXPECT_EQ(first.first, 0) << first.second;
+  const auto replay = send(2, 0.35, rotorlab::RealtimeNowNs());  // the same client and id, other values
+  EXPECT_EQ(replay.first, 3) << replay.second;
+  EXPECT_NE(replay.second.find("replayed"), std::string::npos) << replay.second;
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const std::string after = rig.Status();
+  for (const char* key : {"controller", "safety"}) EXPECT_EQ(Text(after, key), Text(before, key)) << key;
+  for (const char* key : {"param_version", "swaps", "rollbacks"}) EXPECT_EQ(Number(after, key), Number(before, key)) << key;
+  const auto [rc, state] = rig.Cli({"monitor", "--count", "1"});
+  EXPECT_NE(state.find("\"r\":[0.25,0.29999999999999999]"), std::string::npos) << "only the one valid, fresh command took effect: " << state;
+  const auto refusals = LogLines(rig.DaemonLog(), "refused");
+  std::printf("[ figure ] %zu bad commands refused with a reason, state unchanged; e.g. %s\n", refusals.size(),
+              refusals.empty() ? "" : refusals.back().substr(refusals.back().find("cycle")).c_str());
+  EXPECT_GE(refusals.size(), 8U);
+}
+
 // A DDS writer of this process, as fast as it can, without waiting for replies.
 TEST(Fault, ACommandFloodLeavesTheRtLoopAlone) {
   Rig rig("flood", 76);
@@ -258,6 +324,7 @@ TEST(Fault, ACommandFloodLeavesTheRtLoopAlone) {
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < kCommands; ++i) {
       rotorlab_msg_Command cmd{};
+      cmd.issued_unix_ns = rotorlab::RealtimeNowNs();
       rotorlab::ipc::CopyString(cmd.rig, rig.name());
       rotorlab::ipc::CopyString(cmd.client, "flood");
       cmd.id = static_cast<uint64_t>(i) + 1;
@@ -331,6 +398,7 @@ TEST(FaultLoad, TenThousandSwapsUnderLoad) {
     ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
     for (int i = 0; i < swaps; ++i) {
       rotorlab_msg_Command cmd{};
+      cmd.issued_unix_ns = rotorlab::RealtimeNowNs();
       rotorlab::ipc::CopyString(cmd.rig, rig.name());
       rotorlab::ipc::CopyString(cmd.client, "swapper");
       cmd.id = static_cast<uint64_t>(i) + 1;

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "rotorlab/common/time.hpp"
 #include "rotorlab/ipc/dds.hpp"
 
 using rotorlab::testing::ChildProcess;
@@ -115,6 +116,7 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
     rotorlab::ipc::DdsReader replies(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand);
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     rotorlab_msg_Command cmd{};
+    cmd.issued_unix_ns = rotorlab::RealtimeNowNs();
     rotorlab::ipc::CopyString(cmd.rig, rig);
     rotorlab::ipc::CopyString(cmd.client, "timing-modes-test");
     cmd.id = 77;

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "rotorlab/common/json.hpp"
+#include "rotorlab/common/time.hpp"
 #include "rotorlab/config/deployment.hpp"
 
 namespace rotorlab::tools {
@@ -148,6 +149,7 @@ uint64_t CommandChannel::Send(const std::string& rig, const std::string& verb, c
   ipc::BindSequence(cmd.values, values.data(), static_cast<uint32_t>(values.size()));
   cmd.ramp_s = ramp_s;
   ipc::CopyString(cmd.text, text);
+  cmd.issued_unix_ns = RealtimeNowNs();
   return writer_.Write(&cmd) ? cmd.id : 0;
 }
 

@@ -19,6 +19,14 @@ inline int64_t MonotonicNowNs() noexcept {
 }
 
 /// Convert nanoseconds to a timespec. Realtime-safe.
+/// CLOCK_REALTIME [ns since 1970]: comparable across machines (NTP), for command stamps only.
+/// Realtime-safe (vDSO), but never for deadlines: it jumps when the clock is set.
+inline int64_t RealtimeNowNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
+}
+
 inline constexpr timespec ToTimespec(int64_t ns) noexcept {
   return timespec{static_cast<time_t>(ns / kNsPerSecond), static_cast<long>(ns % kNsPerSecond)};
 }

@@ -43,6 +43,11 @@ struct SafetyConfig {
   int line = 0;
 };
 
+/// What the daemon accepts as a command (docs/reliability.md).
+struct CommandsConfig {
+  double max_age_s = 10.0;  ///< a command stamped longer ago than this (or this far ahead) is refused, and replays within it
+};
+
 struct ExecutiveConfig {
   double rate_hz = 1000.0;
   std::string timing = "timer";    ///< timer | sensor | lockstep (design.md §1)
@@ -172,6 +177,7 @@ struct Deployment {
   TelemetryConfig telemetry;
   DdsConfig dds;
   SafetyConfig safety;
+  CommandsConfig commands;
   LogConfig log;
   ComediConfig comedi;  ///< [comedi]: the hardware driver rotorlab-comedi (absent: the rig is simulated)
   std::vector<ControllerConfig> controllers;

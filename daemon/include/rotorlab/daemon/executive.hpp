@@ -31,6 +31,7 @@
 
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/daemon/command_codes.hpp"
+#include "rotorlab/daemon/command_validation.hpp"
 #include "rotorlab/daemon/event_log.hpp"
 #include "rotorlab/daemon/safety_supervisor.hpp"
 #include "rotorlab/daemon/plugin_host.hpp"
@@ -48,24 +49,6 @@ struct ExecutiveOptions {
   std::string plugin_dir;   ///< overrides the config; empty = config or default
   int dds_domain = -1;      ///< overrides the config; −1 = config
   double duration_s = 0.0;  ///< stop by itself after this long; 0 = until signalled
-};
-
-/// A command as the command thread receives it from DDS (or a test passes it in-process).
-struct CommandRequest {
-  std::string verb;    ///< swap, shadow, reference, params, params_rollback, reset, stop, timing_reset
-  std::string target;  ///< controller name (swap, shadow, params)
-  std::vector<double> values;
-  double ramp_s = 0.0;
-  std::string text;    ///< params: "key=value" lines
-  /// params: the whole parameter set, replacing the current one (SIGHUP's reload) instead of text.
-  std::optional<std::vector<Setting>> replace_params;
-};
-
-struct CommandOutcome {
-  CommandResult result = CommandResult::kOk;
-  std::string message;
-  uint64_t effective_cycle = 0;  ///< the cycle at which it took effect (0: not applied)
-  std::string text;              ///< JSON payload (params, shadow statistics)
 };
 
 class Executive {
@@ -209,6 +192,7 @@ class Executive {
   LoopTiming timing_;
   rt::Mailbox<RtRequestMessage, RtReplyMessage> mailbox_;
   rt::SpscRing<RtEvent, 64> events_;
+  ReplayGuard replay_guard_{10.0};  // reconfigured from commands.max_age_s; the command thread's
   std::mutex submit_mutex_;  // serialises Submit (command thread, tests); never touched by the RT thread
   std::atomic<bool> stop_{false};
   std::atomic<bool> stop_requested_{false};  // the stop command
