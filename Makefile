@@ -7,7 +7,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test bench experiments clean
+.PHONY: all deps build demo test bench experiments fuzz clean
 
 all: build
 
@@ -35,6 +35,11 @@ bench: build
 	$(BUILD)/bench/bench_plugin_update
 	bench/lqg_synthesis.sh $(BUILD)
 	bench/type_reduction.sh $(BUILD)
+
+# libFuzzer campaigns on the config loader and the command validator (tests/fuzz/run.sh).
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	tests/fuzz/run.sh $(BUILD) $(FUZZ_SECONDS)
 
 # The thesis experiments (experiments/*.toml) on the whole stack in lockstep; results, metrics and
 # plots in $(BUILD)/experiments/NAME (docs/experiments.md, docs/results.md).

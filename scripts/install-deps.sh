@@ -17,6 +17,7 @@ packages=(
   gnuplot-nox
   iproute2 tshark
   libssl-dev nlohmann-json3-dev
+  clang libclang-rt-14-dev
   chromium
 )
 

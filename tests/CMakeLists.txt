@@ -116,3 +116,11 @@ if(DPKG_DEB)
   add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/package_deb.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 300)
 endif()
+
+# libFuzzer targets (tests/fuzz/): the config loader and the command decoder and validator, built
+# with clang in <build>/fuzz and run briefly (20 s each); `make fuzz` runs them longer.
+find_program(CLANGXX clang++)
+if(CLANGXX)
+  add_test(NAME fuzz_brief COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR} 20)
+  set_tests_properties(fuzz_brief PROPERTIES LABELS fuzz TIMEOUT 600)
+endif()

@@ -1,5 +1,6 @@
 #include "rotorlab/daemon/command_validation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -116,14 +117,17 @@ std::optional<CommandOutcome> ValidateCommand(const CommandRequest& req, const c
 
 std::optional<CommandOutcome> ReplayGuard::Check(const std::string& client, uint64_t id, int64_t issued_unix_ns, int64_t now_unix_ns) {
   // Forget what has aged out: a replay older than max_age is refused as expired anyway.
-  while (!by_time_.empty() && now_unix_ns - by_time_.front().first > max_age_ns_) {
+  while (!by_time_.empty() && static_cast<long double>(now_unix_ns) - static_cast<long double>(by_time_.front().first) > static_cast<long double>(max_age_ns_)) {
     seen_.erase(by_time_.front().second);
     by_time_.pop_front();
   }
   if (issued_unix_ns == 0) return Refuse(CommandResult::kRefused, "refused: the command carries no issue time");
-  const int64_t age = now_unix_ns - issued_unix_ns;
-  if (age > max_age_ns_) return Refuse(CommandResult::kRefused, "refused: expired (issued " + std::to_string(age / 1'000'000) + " ms ago)");
-  if (-age > max_age_ns_) return Refuse(CommandResult::kRefused, "refused: issued " + std::to_string(-age / 1'000'000) + " ms in the future (clocks apart?)");
+  // The stamp is the sender's: any 64-bit value. The age in long double, so that a stamp near
+  // INT64_MIN or MAX cannot overflow the subtraction (the fuzzer found that one).
+  const long double age_ns = static_cast<long double>(now_unix_ns) - static_cast<long double>(issued_unix_ns);
+  const auto ms = [](long double ns) { return std::to_string(static_cast<long long>(std::min<long double>(ns / 1e6L, 9.2e15L))); };
+  if (age_ns > static_cast<long double>(max_age_ns_)) return Refuse(CommandResult::kRefused, "refused: expired (issued " + ms(age_ns) + " ms ago)");
+  if (-age_ns > static_cast<long double>(max_age_ns_)) return Refuse(CommandResult::kRefused, "refused: issued " + ms(-age_ns) + " ms in the future (clocks apart?)");
   auto key = std::make_pair(client, id);
   if (seen_.count(key) != 0) return Refuse(CommandResult::kRefused, "refused: replayed (this client's id " + std::to_string(id) + " was already received)");
   if (seen_.size() >= capacity_) return Refuse(CommandResult::kRefused, "refused: too many commands (" + std::to_string(capacity_) + " within the age limit)");

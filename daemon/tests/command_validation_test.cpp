@@ -117,5 +117,16 @@ TEST(CommandValidation, ReplayedExpiredAndFutureCommandsAreRefused) {
   EXPECT_LE(guard.remembered(), 4U);
 }
 
+// Found by fuzz_command: a stamp near the ends of int64 overflowed the age's subtraction.
+TEST(CommandValidation, StampsAtTheEndsOfInt64AreRefusedNotOverflowed) {
+  ReplayGuard guard(10.0);
+  const int64_t now = 1'800'000'000'000'000'000;
+  for (const int64_t stamp : {std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::min() + 1, std::numeric_limits<int64_t>::max()}) {
+    const auto out = guard.Check("c", 1, stamp, now);
+    ASSERT_TRUE(out) << stamp;
+    EXPECT_EQ(out->result, CommandResult::kRefused);
+  }
+}
+
 }  // namespace
 }  // namespace rotorlab::daemon
