@@ -15,7 +15,7 @@ packages=(
   rt-tests stress-ng util-linux
   octave octave-control
   gnuplot-nox
-  iproute2 tshark
+  iproute2 tshark openssl
   libssl-dev nlohmann-json3-dev
   clang libclang-rt-14-dev
   chromium

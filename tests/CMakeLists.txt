@@ -117,6 +117,10 @@ if(DPKG_DEB)
   set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 300)
 endif()
 
+# DDS Security: authentication, access control by role, the rogue CA (issue 10).
+add_test(NAME integration_security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/security_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_security PROPERTIES FIXTURES_REQUIRED roudi LABELS "integration;security" TIMEOUT 300)
+
 # libFuzzer targets (tests/fuzz/): the config loader and the command decoder and validator, built
 # with clang in <build>/fuzz and run briefly (20 s each); `make fuzz` runs them longer.
 find_program(CLANGXX clang++)

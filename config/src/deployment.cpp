@@ -263,6 +263,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   Section dds = top.Table("dds");
   d.dds.domain = dds.Integer("domain", 0, 0, 230);
   d.dds.loopback = dds.Bool("loopback", true);
+  d.dds.identity = dds.String("identity", "");
   dds.Finish();
 
   Section controllers = top.Table("controllers");

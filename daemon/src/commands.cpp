@@ -315,50 +315,50 @@ void Executive::ReloadParameters() {
 }
 
 void Executive::CommandThreadMain() {
+  auto answer = [&](const rotorlab_msg_Command& cmd, const CommandOutcome& out) {
+    rotorlab_msg_CommandReply r{};
+    ipc::CopyString(r.rig, config_.rig.name);
+    ipc::CopyString(r.client, cmd.client);
+    r.id = cmd.id;
+    r.result = static_cast<int32_t>(out.result);
+    ipc::CopyString(r.message, out.message);
+    r.effective_cycle = out.effective_cycle;
+    ipc::CopyString(r.text, out.text);
+    (void)reply_writer_->Write(&r);
+    const std::string verb = cmd.verb, target = cmd.target, client = cmd.client;
+    const std::string what = target.empty() ? verb : verb + " " + target;
+    if (out.result == CommandResult::kOk && out.effective_cycle == 0) {
+      // A query (params without changes) or a no-op: nothing happened to the rig.
+      spdlog::debug("command {} from {}: {}", what, client, out.message);
+    } else if (out.result == CommandResult::kOk) {
+      event_log_->Report(Severity::kInfo, verb, out.effective_cycle, fmt::format("{} from {}: {}", what, client, out.message), client);
+    } else {
+      event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} refused: {}", what, client, out.message), client);
+    }
+  };
   while (!stop_.load()) {
     DrainEvents();
-    if (!command_reader_->WaitForData(0.05)) continue;
-    command_reader_->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& cmd) {
-      if (config_.rig.name != cmd.rig) return;  // another rig's command on the same domain
-      // Expired, from the future, or a replay: refused before anything else looks at it.
-      if (auto stale = replay_guard_.Check(cmd.client, cmd.id, cmd.issued_unix_ns, RealtimeNowNs())) {
-        rotorlab_msg_CommandReply r{};
-        ipc::CopyString(r.rig, config_.rig.name);
-        ipc::CopyString(r.client, cmd.client);
-        r.id = cmd.id;
-        r.result = static_cast<int32_t>(stale->result);
-        ipc::CopyString(r.message, stale->message);
-        (void)reply_writer_->Write(&r);
-        event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} {}", std::string(cmd.verb), std::string(cmd.client), stale->message),
-                           std::string(cmd.client));
-        return;
-      }
-      CommandRequest req;
-      req.verb = cmd.verb;
-      req.target = cmd.target;
-      req.values.assign(cmd.values._buffer, cmd.values._buffer + cmd.values._length);
-      req.ramp_s = cmd.ramp_s;
-      req.text = cmd.text;
-      const CommandOutcome out = Submit(req);
-      rotorlab_msg_CommandReply r{};
-      ipc::CopyString(r.rig, config_.rig.name);
-      ipc::CopyString(r.client, cmd.client);
-      r.id = cmd.id;
-      r.result = static_cast<int32_t>(out.result);
-      ipc::CopyString(r.message, out.message);
-      r.effective_cycle = out.effective_cycle;
-      ipc::CopyString(r.text, out.text);
-      (void)reply_writer_->Write(&r);
-      const std::string what = req.target.empty() ? req.verb : req.verb + " " + req.target;
-      if (out.result == CommandResult::kOk && out.effective_cycle == 0) {
-        // A query (params without changes) or a no-op: nothing happened to the rig.
-        spdlog::debug("command {} from {}: {}", what, cmd.client, out.message);
-      } else if (out.result == CommandResult::kOk) {
-        event_log_->Report(Severity::kInfo, req.verb, out.effective_cycle, fmt::format("{} from {}: {}", what, cmd.client, out.message), cmd.client);
-      } else {
-        event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} refused: {}", what, cmd.client, out.message), cmd.client);
-      }
-    });
+    // The operator's topic is waited on; the supervisor's and stop's are taken in the same pass.
+    (void)command_readers_[0]->WaitForData(0.02);
+    for (size_t k = 0; k < command_readers_.size(); ++k) {
+      const char* topic = kCommandTopics[k];
+      command_readers_[k]->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& cmd) {
+        if (config_.rig.name != cmd.rig) return;  // another rig's command on the same domain
+        // Expired, from the future, or a replay: refused before anything else looks at it.
+        if (auto stale = replay_guard_.Check(cmd.client, cmd.id, cmd.issued_unix_ns, RealtimeNowNs())) return answer(cmd, *stale);
+        // The topic is the role (DDS Security grants per topic): a verb on a topic not its own is refused.
+        if (!ipc::VerbAllowedOn(cmd.verb, topic)) {
+          return answer(cmd, {CommandResult::kRefused, std::string("refused: ") + std::string(cmd.verb) + " must come on " + ipc::CommandTopicFor(cmd.verb), 0, ""});
+        }
+        CommandRequest req;
+        req.verb = cmd.verb;
+        req.target = cmd.target;
+        req.values.assign(cmd.values._buffer, cmd.values._buffer + cmd.values._length);
+        req.ramp_s = cmd.ramp_s;
+        req.text = cmd.text;
+        answer(cmd, Submit(req));
+      });
+    }
   }
 }
 

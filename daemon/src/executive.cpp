@@ -69,20 +69,22 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   command_pub_ = std::make_unique<ipc::IoxPublisher<ipc::ActuatorCommand>>(config_.rig.name, "ActuatorCommand");
 
   const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;
-  dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback);
+  dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback, config_.dds.identity);
   state_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_State_desc, ipc::kStateTopic,
                                                    config_.telemetry.lossless ? ipc::TopicQos::kStateLossless : ipc::TopicQos::kState);
   // Status is the rig's heartbeat: offered deadline twice its period (at most 1 s, see the
   // config's range), so that a monitor requesting ipc::kMonitorDeadlineS matches every rig.
   status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus,
                                                     ipc::QosExtras{2e-3 * config_.telemetry.status_period_ms});
-  command_reader_ = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand);
+  for (size_t k = 0; k < kCommandTopics.size(); ++k) {
+    command_readers_[k] = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, kCommandTopics[k], ipc::TopicQos::kCommand);
+  }
   reply_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand);
   event_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Event_desc, ipc::kEventTopic, ipc::TopicQos::kEvent);
   event_log_ = std::make_unique<EventLog>(config_.rig.name, event_writer_.get());
   event_log_->Report(Severity::kInfo, "start", 0,
                      fmt::format("rig '{}': {} Hz, DDS domain {}{}, controller '{}' ({} {}), config {}", config_.rig.name, config_.executive.rate_hz,
-                                 domain, config_.dds.loopback ? " (loopback)" : "", active->name, library->table().name, library->table().version,
+                                 domain, std::string(config_.dds.loopback ? " (loopback)" : "") + (config_.dds.identity.empty() ? "" : ", DDS Security as " + config_.dds.identity), active->name, library->table().name, library->table().version,
                                  config_.hash));
 }
 

@@ -1,5 +1,11 @@
 #include "rotorlab/ipc/dds.hpp"
 
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <mutex>
+
 namespace rotorlab::ipc {
 namespace {
 
@@ -67,14 +73,93 @@ std::string LoopbackConfigXml() {
          "</Domain></CycloneDDS>";
 }
 
-DdsParticipant::DdsParticipant(int domain_id, bool loopback) : domain_id_(domain_id) {
+const char* CommandTopicFor(const std::string& verb) noexcept {
+  if (verb == "stop") return kStopCommandTopic;
+  if (verb == "swap" || verb == "shadow" || verb == "reset") return kSupervisorCommandTopic;
+  return kCommandTopic;
+}
+
+bool VerbAllowedOn(const std::string& verb, const char* topic) noexcept {
+  const std::string t = topic;
+  if (verb == "stop") return true;
+  if (t == kSupervisorCommandTopic) return true;
+  return t == CommandTopicFor(verb);
+}
+
+namespace {
+
+// Where Debian's Cyclone keeps its security plugins: next to libddsc, in libddsc0debian/. Found
+// from libddsc's own path, so that a staged or other-arch install works; else the plain name.
+std::string SecurityLibrary(const char* name) {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) != 0 && info.dli_fname != nullptr) {
+    std::string dir = info.dli_fname;
+    dir = dir.substr(0, dir.rfind('/'));
+    for (const std::string& candidate : {dir + "/libddsc0debian/lib" + name + ".so", dir + "/lib" + name + ".so"}) {
+      if (access(candidate.c_str(), R_OK) == 0) return candidate;
+    }
+  }
+  return name;
+}
+
+std::string Readable(const std::string& path, const std::string& what) {
+  if (access(path.c_str(), R_OK) != 0) throw std::runtime_error("DDS Security: " + what + " " + path + " is not readable");
+  return "file:" + path;
+}
+
+// The participant QoS properties of the builtin plugins (PKI-DH, permissions, AES-GCM).
+void SetSecurity(dds_qos_t* q, const std::string& identity) {
+  const std::string lab = identity.substr(0, identity.find_last_of('/') == std::string::npos ? 0 : identity.find_last_of('/'));
+  const std::string root = lab.empty() ? "." : lab;
+  dds_qset_prop(q, "dds.sec.auth.library.path", SecurityLibrary("dds_security_auth").c_str());
+  dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
+  dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", Readable(root + "/identity_ca.pem", "identity CA").c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", Readable(identity + "/cert.pem", "certificate").c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", Readable(identity + "/key.pem", "private key").c_str());
+  dds_qset_prop(q, "dds.sec.access.library.path", SecurityLibrary("dds_security_ac").c_str());
+  dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
+  dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", Readable(root + "/permissions_ca.pem", "permissions CA").c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", Readable(root + "/governance.p7s", "governance").c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", Readable(identity + "/permissions.p7s", "permissions").c_str());
+  dds_qset_prop(q, "dds.sec.crypto.library.path", SecurityLibrary("dds_security_crypto").c_str());
+  dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
+  dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
+}
+
+}  // namespace
+
+DdsParticipant::DdsParticipant(int domain_id, bool loopback, const std::string& identity) : domain_id_(domain_id) {
   if (loopback) {
     const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), LoopbackConfigXml().c_str());
     // PRECONDITION_NOT_MET: this process already created the domain; reuse it.
     if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) Fail("create loopback domain " + std::to_string(domain_id), domain);
   }
-  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
-  if (participant_ < 0) Fail("create participant on domain " + std::to_string(domain_id), participant_);
+  dds_qos_t* q = nullptr;
+  if (!identity.empty()) {
+    q = dds_create_qos();
+    try {
+      SetSecurity(q, identity);
+    } catch (...) {
+      dds_delete_qos(q);
+      throw;
+    }
+  }
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), q, nullptr);
+  if (q != nullptr) dds_delete_qos(q);
+  if (!identity.empty() && participant_ > 0) {
+    // The security plugins initialised OpenSSL just now, which registered its cleanup with
+    // atexit. Cyclone's threads (and an explicitly created domain, like the loopback one) live
+    // until exit; if OpenSSL's cleanup ran first, a crypto call in flight would crash the process
+    // as it exits (seen). atexit handlers run last-registered first: this one shuts Cyclone down
+    // before OpenSSL goes.
+    static std::once_flag once;
+    std::call_once(once, [] { std::atexit([] { (void)dds_delete(DDS_CYCLONEDDS_HANDLE); }); });
+  }
+  if (participant_ < 0) {
+    Fail("create participant on domain " + std::to_string(domain_id) + (identity.empty() ? "" : " with the DDS Security identity " + identity), participant_);
+  }
 }
 
 DdsParticipant::~DdsParticipant() {
@@ -103,6 +188,9 @@ DdsWriter::DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, Duration(kLivelinessLeaseS));
   const dds_entity_t w = dds_create_writer(p.handle(), topic_.get(), q, nullptr);
   dds_delete_qos(q);
+  if (w < 0 && w == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    throw std::runtime_error(std::string("DDS Security: this identity may not publish ") + topic + " (see its permissions)");
+  }
   if (w < 0) Fail(std::string("create writer for ") + topic, w);
   writer_ = DdsEntity(w);
 }

@@ -393,7 +393,7 @@ TEST(FaultLoad, TenThousandSwapsUnderLoad) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     rotorlab::ipc::DdsParticipant dds(78, true);
-    rotorlab::ipc::DdsWriter writer(dds, &rotorlab_msg_Command_desc, rotorlab::ipc::kCommandTopic, rotorlab::ipc::TopicQos::kCommand);
+    rotorlab::ipc::DdsWriter writer(dds, &rotorlab_msg_Command_desc, rotorlab::ipc::kSupervisorCommandTopic, rotorlab::ipc::TopicQos::kCommand);
     rotorlab::ipc::DdsReader reader(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand);
     ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
     for (int i = 0; i < swaps; ++i) {

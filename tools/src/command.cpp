@@ -18,8 +18,14 @@ int RunCommand(const ConnectOptions& connect, const CommandOptions& command) {
   CommandChannel channel(c, "rotorlab");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(connect.timeout_s);
   // A reliable writer delivers only to readers it has discovered: wait for the daemon's.
-  while (channel.matched() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  if (channel.matched() == 0) {
+  uint32_t matched = 0;
+  try {
+    while ((matched = channel.matched(command.verb)) == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  } catch (const std::exception& e) {  // DDS Security: this identity may not send the verb
+    std::fprintf(stderr, "rotorlab %s: refused here: %s\n", command.verb.c_str(), e.what());
+    return 4;
+  }
+  if (matched == 0) {
     std::fprintf(stderr, "rotorlab %s: %s\n", command.verb.c_str(), NoAnswerMessage("command reader", c, connect.timeout_s).c_str());
     return 2;
   }

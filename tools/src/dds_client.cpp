@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "rotorlab/common/json.hpp"
@@ -21,11 +22,16 @@ Connection Connect(const ConnectOptions& options) {
     domain = d.dds.domain;
     loopback = loopback || d.dds.loopback;
     c.rig_filter = d.rig.name;
+    c.rig_secured = !d.dds.identity.empty();
   }
   if (options.domain >= 0) domain = options.domain;
   if (!options.rig.empty()) c.rig_filter = options.rig;
   c.domain = domain;
-  c.participant = std::make_unique<ipc::DdsParticipant>(domain, loopback);
+  // The deployment's dds.identity is the daemon's: a client brings its own.
+  std::string identity = options.identity;
+  if (identity.empty() && std::getenv("ROTORLAB_IDENTITY") != nullptr) identity = std::getenv("ROTORLAB_IDENTITY");
+  c.secured = !identity.empty();
+  c.participant = std::make_unique<ipc::DdsParticipant>(domain, loopback, identity);
   return c;
 }
 
@@ -130,11 +136,18 @@ std::vector<std::string> SplitLabels(const std::string& labels) {
 }
 
 CommandChannel::CommandChannel(const Connection& c, const std::string& tool)
-    : writer_(*c.participant, &rotorlab_msg_Command_desc, ipc::kCommandTopic, ipc::TopicQos::kCommand),
+    : participant_(*c.participant),
       replies_(*c.participant, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand) {
   char host[64] = "host";
   gethostname(host, sizeof host - 1);
   client_ = std::string(host) + ":" + std::to_string(getpid()) + ":" + tool;
+}
+
+ipc::DdsWriter& CommandChannel::Writer(const std::string& verb) {
+  const char* topic = ipc::CommandTopicFor(verb);
+  auto& w = writers_[topic];
+  if (!w) w = std::make_unique<ipc::DdsWriter>(participant_, &rotorlab_msg_Command_desc, topic, ipc::TopicQos::kCommand);
+  return *w;
 }
 
 uint64_t CommandChannel::Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values,
@@ -150,10 +163,13 @@ uint64_t CommandChannel::Send(const std::string& rig, const std::string& verb, c
   cmd.ramp_s = ramp_s;
   ipc::CopyString(cmd.text, text);
   cmd.issued_unix_ns = RealtimeNowNs();
-  return writer_.Write(&cmd) ? cmd.id : 0;
+  return Writer(verb).Write(&cmd) ? cmd.id : 0;
 }
 
 std::string NoAnswerMessage(const char* what, const Connection& c, double timeout_s) {
+  if (c.rig_secured && !c.secured) {
+    return std::string("no ") + what + " from rig '" + c.rig_filter + "': it uses DDS Security, and this client has no identity (--identity DIR, docs/security.md)";
+  }
   char buf[256];
   std::snprintf(buf, sizeof buf, "no %s from %s%s%s on DDS domain %d within %.1f s - is rotorlabd running (and on this domain)?", what,
                 c.rig_filter.empty() ? "any rig" : "rig '", c.rig_filter.c_str(), c.rig_filter.empty() ? "" : "'", c.domain, timeout_s);

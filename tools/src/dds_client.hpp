@@ -19,12 +19,15 @@ struct ConnectOptions {
   bool loopback = false;    ///< force the loopback-only DDS configuration
   std::string rig;          ///< only this rig; empty = the config's, or any
   double timeout_s = 5.0;   ///< how long to wait for a first sample
+  std::string identity;     ///< DDS Security identity directory (--identity, or ROTORLAB_IDENTITY); empty: none
 };
 
 struct Connection {
   std::unique_ptr<ipc::DdsParticipant> participant;
   std::string rig_filter;
   int domain = 0;
+  bool rig_secured = false;  ///< the deployment says the rig uses DDS Security
+  bool secured = false;      ///< this client has an identity
 };
 
 /// @throws std::runtime_error / config::ConfigError.
@@ -99,8 +102,9 @@ class CommandChannel {
  public:
   /// `tool` names the client in the daemon's events and log: "host:pid:tool".
   CommandChannel(const Connection& c, const std::string& tool);
-  /// Daemons' command readers matched so far (a reliable write reaches only discovered readers).
-  [[nodiscard]] uint32_t matched() const noexcept { return writer_.MatchedReaders(); }
+  /// Daemons' command readers matched so far on the verb's topic (a reliable write reaches only
+  /// discovered readers). @throws std::runtime_error if this identity may not publish there.
+  [[nodiscard]] uint32_t matched(const std::string& verb) { return Writer(verb).MatchedReaders(); }
   /// Write one Command; returns its id, or 0 if the DDS write failed. `on_behalf_of` is appended
   /// to the client name ("host:pid:web/10.0.0.7"), so that the rig's events say who asked.
   uint64_t Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values, double ramp_s,
@@ -116,8 +120,11 @@ class CommandChannel {
   [[nodiscard]] const std::string& client() const noexcept { return client_; }
 
  private:
+  /// The writer of the verb's command topic, created when first needed. @throws std::runtime_error.
+  ipc::DdsWriter& Writer(const std::string& verb);
+  const ipc::DdsParticipant& participant_;
   std::string client_;
-  ipc::DdsWriter writer_;
+  std::map<std::string, std::unique_ptr<ipc::DdsWriter>> writers_;  // by topic
   ipc::DdsReader replies_;
 };
 

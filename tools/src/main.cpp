@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     sub->add_flag("--loopback", connect.loopback, "loopback-only DDS (interface lo, peer 127.0.0.1)");
     sub->add_option("--rig", connect.rig, "only this rig");
     sub->add_option("--timeout", connect.timeout_s, "seconds to wait for the rig to answer")->check(CLI::PositiveNumber);
+    sub->add_option("--identity", connect.identity, "DDS Security identity directory from scripts/lab-ca.sh (or ROTORLAB_IDENTITY)");
   };
 
   rotorlab::tools::MonitorOptions monitor;

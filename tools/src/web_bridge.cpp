@@ -175,9 +175,14 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
     }
     const double ramp_s = m.contains("ramp_s") && m["ramp_s"].is_number() ? m["ramp_s"].get<double>() : 0.0;
     if (!std::isfinite(ramp_s) || ramp_s < 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kInvalid), "ramp_s: a finite number >= 0");
-    if (commands.matched() == 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kTimeout), "no rig's command reader is reachable");
-    const std::string peer_ip = s.peer.substr(0, s.peer.find(':'));
-    const uint64_t dds_id = commands.Send(rig, verb, target, values, ramp_s, text_arg, peer_ip);
+    uint64_t dds_id = 0;
+    try {
+      if (commands.matched(verb) == 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kTimeout), "no rig's command reader is reachable");
+      const std::string peer_ip = s.peer.substr(0, s.peer.find(':'));
+      dds_id = commands.Send(rig, verb, target, values, ramp_s, text_arg, peer_ip);
+    } catch (const std::exception& e) {  // DDS Security: the bridge's identity may not send this verb
+      return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kRefused), e.what());
+    }
     if (dds_id == 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kTimeout), "DDS write failed");
     pending[dds_id] = Pending{id, browser_id, verb, Clock::now()};
   };

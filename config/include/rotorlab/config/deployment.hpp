@@ -151,6 +151,9 @@ struct LogConfig {
 struct DdsConfig {
   int domain = 0;
   bool loopback = true;  ///< interface lo, no multicast, peer 127.0.0.1
+  /// DDS Security (docs/security.md): an identity directory made by scripts/lab-ca.sh (cert.pem,
+  /// key.pem, permissions.p7s; the CAs and governance in its parent). Empty: no security.
+  std::string identity;
 };
 
 /// A timed action of the executive ([[schedule]]): a reference step (or ramp) or a controller swap

@@ -178,7 +178,8 @@ class Executive {
   std::unique_ptr<ipc::DdsParticipant> dds_;
   std::unique_ptr<ipc::DdsWriter> state_writer_;
   std::unique_ptr<ipc::DdsWriter> status_writer_;
-  std::unique_ptr<ipc::DdsReader> command_reader_;
+  static constexpr std::array<const char*, 3> kCommandTopics = {ipc::kCommandTopic, ipc::kSupervisorCommandTopic, ipc::kStopCommandTopic};
+  std::array<std::unique_ptr<ipc::DdsReader>, 3> command_readers_;  // one per kCommandTopics
   std::unique_ptr<ipc::DdsWriter> reply_writer_;
   std::unique_ptr<ipc::DdsWriter> event_writer_;
   std::unique_ptr<EventLog> event_log_;

@@ -15,7 +15,17 @@ namespace rotorlab::ipc {
 
 inline constexpr const char* kStateTopic = "rotorlab_State";
 inline constexpr const char* kStatusTopic = "rotorlab_Status";
+/// Commands come on three topics, one per role, so that DDS Security's access control (which
+/// grants per topic) decides who may send what (docs/security.md): the operator's verbs
+/// (reference, params, params_rollback, timing_reset), the supervisor's (swap, shadow, reset, and
+/// the operator's), and stop, which everyone may send. Without security all three are open.
 inline constexpr const char* kCommandTopic = "rotorlab_Command";
+inline constexpr const char* kSupervisorCommandTopic = "rotorlab_Command_supervisor";
+inline constexpr const char* kStopCommandTopic = "rotorlab_Command_stop";
+/// The command topic a verb belongs on.
+const char* CommandTopicFor(const std::string& verb) noexcept;
+/// May `verb` arrive on `topic`? (stop: on any; the operator's verbs: also on the supervisor's.)
+bool VerbAllowedOn(const std::string& verb, const char* topic) noexcept;
 inline constexpr const char* kCommandReplyTopic = "rotorlab_CommandReply";
 inline constexpr const char* kEventTopic = "rotorlab_Event";
 
@@ -32,9 +42,10 @@ inline constexpr int kEventHistory = 64;
 std::string LoopbackConfigXml();
 
 /// A DDS domain participant. @throws std::runtime_error with Cyclone's message on failure.
+/// `identity`: a DDS Security identity directory (scripts/lab-ca.sh layout); empty: none.
 class DdsParticipant {
  public:
-  DdsParticipant(int domain_id, bool loopback);
+  DdsParticipant(int domain_id, bool loopback, const std::string& identity = "");
   ~DdsParticipant();
   DdsParticipant(const DdsParticipant&) = delete;
   DdsParticipant& operator=(const DdsParticipant&) = delete;

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# DDS Security on a running rig (issue 10): a lab CA and identities from scripts/lab-ca.sh; the
+# daemon authenticated as `daemon`; then who may do what, through the real CLI:
+#   any authenticated participant reads telemetry; an operator sets references and parameters;
+#   a supervisor swaps controllers and resets; everyone may stop;
+#   an unauthenticated participant, an identity from a rogue CA and a monitor-role identity
+#   cannot command the rig.
+# Usage: security_test.sh BUILD_DIR SOURCE_DIR
+set -uo pipefail
+build=$1
+src=$2
+bin=$build/bin
+work=$(mktemp -d /tmp/rotorlab-security.XXXXXX)
+domain=82
+failures=0
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; sleep 0.3; for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done; }
+trap cleanup EXIT
+check() {  # expected-rc description command...
+  local want=$1 what=$2
+  shift 2
+  "$@" > "$work/last.out" 2> "$work/last.err"
+  local rc=$?
+  if [ "$rc" -eq "$want" ]; then echo "ok   $what (exit $rc)"; else echo "FAIL $what: exit $rc, expected $want"; cat "$work/last.out" "$work/last.err"; failures=$((failures + 1)); fi
+}
+
+lab=$work/lab
+rogue=$work/rogue
+"$src/scripts/lab-ca.sh" init "$lab" $domain-$domain > /dev/null
+for id in "trms-daemon daemon" "sup supervisor" "op operator" "mon monitor"; do "$src/scripts/lab-ca.sh" identity "$lab" $id > /dev/null; done
+"$src/scripts/lab-ca.sh" init "$rogue" $domain-$domain > /dev/null
+"$src/scripts/lab-ca.sh" identity "$rogue" intruder supervisor > /dev/null
+
+rig=sec-$$
+config=$work/rig.toml
+sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = $domain\nidentity = \"${lab//\//\\/}\/trms-daemon\"/" "$src/config/trms-sim.toml" > "$config"
+grep -q "^identity = " "$config" || { echo "FAIL: could not give the deployment its identity"; exit 1; }
+"$bin/rotorlabd" --config "$config" > "$work/daemon.out" 2> "$work/daemon.err" &
+daemon=$!
+pids+=($daemon)
+"$bin/rotorlab-sim" --config "$config" > "$work/sim.out" 2> "$work/sim.err" &
+pids+=($!)
+sleep 1
+kill -0 $daemon 2>/dev/null || { echo "FAIL: the secured daemon did not start"; cat "$work/daemon.err"; exit 1; }
+R() { "$bin/rotorlab" "$@" -c "$config" --timeout 6; }
+
+echo "-- authenticated participants read telemetry"
+check 0 "a monitor reads Status" R status --identity "$lab/mon"
+check 0 "an operator reads State" R monitor --count 5 --json --identity "$lab/op"
+echo "-- an operator sets references and parameters, not more"
+check 0 "operator: set reference" R set reference 0.25,0.3 --identity "$lab/op"
+check 0 "operator: params --set" R params pid --set kp_el=1.1 --identity "$lab/op"
+check 4 "operator: swap is refused" R swap pid_b --identity "$lab/op"
+grep -q "may not publish rotorlab_Command_supervisor" "$work/last.err" || { echo "FAIL: the refusal does not say why"; cat "$work/last.err"; failures=$((failures + 1)); }
+echo "-- a supervisor swaps controllers and resets"
+check 0 "supervisor: swap" R swap pid_b --identity "$lab/sup"
+check 0 "supervisor: reset" R reset --identity "$lab/sup"
+check 0 "supervisor: set reference" R set reference 0.2,0.3 --identity "$lab/sup"
+echo "-- a monitor-role identity cannot command"
+check 4 "monitor: set reference" R set reference 0.3,0.3 --identity "$lab/mon"
+check 4 "monitor: swap" R swap pid --identity "$lab/mon"
+check 4 "monitor: params --set" R params pid --set kp_el=1.3 --identity "$lab/mon"
+echo "-- an unauthenticated participant gets nothing"
+check 2 "no identity: status" R status
+grep -q "uses DDS Security" "$work/last.err" || { echo "FAIL: no hint at DDS Security"; cat "$work/last.err"; failures=$((failures + 1)); }
+check 2 "no identity: swap" R swap pid
+check 2 "no identity: stop" R stop
+echo "-- an identity from a rogue CA gets nothing"
+check 2 "rogue CA: status" R status --identity "$rogue/intruder"
+check 2 "rogue CA: swap" R swap pid --identity "$rogue/intruder"
+# Nothing the refused ones sent changed the rig: pid_b (the supervisor's swap) and (0.2, 0.3).
+R status --json --identity "$lab/mon" > "$work/status.json" 2>/dev/null
+grep -q '"controller":"pid_b"' "$work/status.json" || { echo "FAIL: controller changed by a refused identity"; cat "$work/status.json"; failures=$((failures + 1)); }
+R monitor --count 1 --json --identity "$lab/mon" > "$work/state.json" 2>/dev/null
+grep -q '"r":\[0.20000000000000001,0.29999999999999999\]' "$work/state.json" || { echo "FAIL: reference changed by a refused identity"; cat "$work/state.json"; failures=$((failures + 1)); }
+echo "-- who changed what at which cycle (the daemon's event log)"
+grep -E "(reference|params|swap|reset)( [a-z0-9_-]+)? from " "$work/daemon.err" | sed 's/^/   /' | head -6
+echo "-- everyone may stop"
+check 0 "monitor: stop" R stop --identity "$lab/mon"
+for _ in $(seq 50); do kill -0 $daemon 2>/dev/null || break; sleep 0.1; done
+wait $daemon
+rc=$?
+[ $rc -eq 0 ] || { echo "FAIL: the daemon exited with $rc after stop"; failures=$((failures + 1)); }
+[ $failures -eq 0 ] && echo PASS || { echo "$failures check(s) failed; daemon log:"; tail -20 "$work/daemon.err"; }
+exit $failures
