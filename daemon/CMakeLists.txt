@@ -1,8 +1,8 @@
 # The stateless command checks, alone: the fuzz targets build them without DDS or iceoryx.
 rotorlab_library(command_validation SOURCES src/command_validation.cpp PUBLIC_DEPS rotorlab::config rotorlab::common)
-rotorlab_library(daemon SOURCES src/plugin_host.cpp src/executive.cpp src/telemetry.cpp src/commands.cpp src/service.cpp src/check.cpp src/event_log.cpp src/safety_supervisor.cpp
+rotorlab_library(daemon SOURCES src/plugin_host.cpp src/executive.cpp src/telemetry.cpp src/commands.cpp src/service.cpp src/check.cpp src/event_log.cpp src/safety_supervisor.cpp src/local_commands.cpp
   PUBLIC_DEPS rotorlab::common rotorlab::rt rotorlab::config rotorlab::command_validation rotorlab::plants rotorlab::plugin_api rotorlab::ipc
-  PRIVATE_DEPS rotorlab::logging spdlog::spdlog PkgConfig::SYSTEMD ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS rotorlab::logging spdlog::spdlog PkgConfig::SYSTEMD nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 
 add_executable(rotorlabd src/main.cpp)
 target_link_libraries(rotorlabd PRIVATE rotorlab::daemon rotorlab::logging CLI11::CLI11 spdlog::spdlog)

@@ -225,6 +225,8 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
 
   Section commands = top.Table("commands");
   d.commands.max_age_s = commands.Number("max_age_s", 10.0, 0.1, 3600.0, "s");
+  d.commands.dds = commands.Bool("dds", true);
+  d.commands.local_socket = commands.String("local_socket", "");
   commands.Finish();
 
   Section rt = top.Table("rt");
@@ -258,6 +260,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   Section log = top.Table("log");
   d.log.level = log.String("level", "info", {"trace", "debug", "info", "warn", "error"});
   d.log.target = log.String("target", "stderr", {"stderr", "journald"});
+  d.log.audit = log.String("audit", "");
   log.Finish();
 
   Section dds = top.Table("dds");

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -314,8 +316,37 @@ void Executive::ReloadParameters() {
   event_log_->Report(Severity::kInfo, "reload", stats_.cycle.load(), fmt::format("SIGHUP: controller parameters reloaded from {}; other changes to the file need a restart", config_.path));
 }
 
+void Executive::RecordCommand(const std::string& who, const CommandRequest& req, const CommandOutcome& out) {
+  const std::string what = req.target.empty() ? req.verb : req.verb + " " + req.target;
+  if (out.result == CommandResult::kOk && out.effective_cycle == 0) {
+    // A query (params without changes) or a no-op: nothing happened to the rig.
+    spdlog::debug("command {} from {}: {}", what, who, out.message);
+  } else if (out.result == CommandResult::kOk) {
+    event_log_->Report(Severity::kInfo, req.verb, out.effective_cycle, fmt::format("{} from {}: {}", what, who, out.message), who);
+  } else {
+    event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} refused: {}", what, who, out.message), who);
+  }
+  if (audit_ == nullptr) return;
+  // The audit trail: every command, carried out or refused, with who sent it and the cycle.
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t secs = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm utc{};
+  gmtime_r(&secs, &utc);
+  char stamp[96];
+  std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03lldZ", utc.tm_year + 1900, utc.tm_mon + 1, utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec,
+                static_cast<long long>(ms));
+  json::Writer w;
+  w.BeginObject().Key("utc").String(stamp).Key("rig").String(config_.rig.name).Key("cycle").Unsigned(out.effective_cycle > 0 ? out.effective_cycle : stats_.cycle.load());
+  w.Key("who").String(who).Key("verb").String(req.verb).Key("target").String(req.target).Key("values").Numbers(req.values).Key("ramp_s").Number(req.ramp_s);
+  w.Key("text").String(req.text).Key("result").Integer(static_cast<int>(out.result)).Key("applied").Bool(out.result == CommandResult::kOk && out.effective_cycle > 0);
+  w.Key("message").String(out.message).EndObject();
+  std::fprintf(audit_, "%s\n", w.str().c_str());
+  std::fflush(audit_);
+}
+
 void Executive::CommandThreadMain() {
-  auto answer = [&](const rotorlab_msg_Command& cmd, const CommandOutcome& out) {
+  auto answer = [&](const rotorlab_msg_Command& cmd, const CommandRequest& req, const CommandOutcome& out) {
     rotorlab_msg_CommandReply r{};
     ipc::CopyString(r.rig, config_.rig.name);
     ipc::CopyString(r.client, cmd.client);
@@ -325,38 +356,40 @@ void Executive::CommandThreadMain() {
     r.effective_cycle = out.effective_cycle;
     ipc::CopyString(r.text, out.text);
     (void)reply_writer_->Write(&r);
-    const std::string verb = cmd.verb, target = cmd.target, client = cmd.client;
-    const std::string what = target.empty() ? verb : verb + " " + target;
-    if (out.result == CommandResult::kOk && out.effective_cycle == 0) {
-      // A query (params without changes) or a no-op: nothing happened to the rig.
-      spdlog::debug("command {} from {}: {}", what, client, out.message);
-    } else if (out.result == CommandResult::kOk) {
-      event_log_->Report(Severity::kInfo, verb, out.effective_cycle, fmt::format("{} from {}: {}", what, client, out.message), client);
-    } else {
-      event_log_->Report(Severity::kWarning, "refused", stats_.cycle.load(), fmt::format("{} from {} refused: {}", what, client, out.message), client);
-    }
+    RecordCommand(cmd.client, req, out);
   };
   while (!stop_.load()) {
     DrainEvents();
-    // The operator's topic is waited on; the supervisor's and stop's are taken in the same pass.
-    (void)command_readers_[0]->WaitForData(0.02);
-    for (size_t k = 0; k < command_readers_.size(); ++k) {
+    if (command_readers_[0]) {
+      // The operator's topic is waited on; the supervisor's and stop's are taken in the same pass.
+      (void)command_readers_[0]->WaitForData(0.02);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    for (size_t k = 0; k < command_readers_.size() && command_readers_[k]; ++k) {
       const char* topic = kCommandTopics[k];
       command_readers_[k]->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& cmd) {
         if (config_.rig.name != cmd.rig) return;  // another rig's command on the same domain
-        // Expired, from the future, or a replay: refused before anything else looks at it.
-        if (auto stale = replay_guard_.Check(cmd.client, cmd.id, cmd.issued_unix_ns, RealtimeNowNs())) return answer(cmd, *stale);
-        // The topic is the role (DDS Security grants per topic): a verb on a topic not its own is refused.
-        if (!ipc::VerbAllowedOn(cmd.verb, topic)) {
-          return answer(cmd, {CommandResult::kRefused, std::string("refused: ") + std::string(cmd.verb) + " must come on " + ipc::CommandTopicFor(cmd.verb), 0, ""});
-        }
         CommandRequest req;
         req.verb = cmd.verb;
         req.target = cmd.target;
         req.values.assign(cmd.values._buffer, cmd.values._buffer + cmd.values._length);
         req.ramp_s = cmd.ramp_s;
         req.text = cmd.text;
-        answer(cmd, Submit(req));
+        // Expired, from the future, or a replay: refused before anything else looks at it.
+        if (auto stale = replay_guard_.Check(cmd.client, cmd.id, cmd.issued_unix_ns, RealtimeNowNs())) return answer(cmd, req, *stale);
+        // The topic is the role (DDS Security grants per topic): a verb on a topic not its own is refused.
+        if (!ipc::VerbAllowedOn(req.verb, topic)) {
+          return answer(cmd, req, {CommandResult::kRefused, "refused: " + req.verb + " must come on " + ipc::CommandTopicFor(req.verb), 0, ""});
+        }
+        answer(cmd, req, Submit(req));
+      });
+    }
+    if (local_commands_) {
+      local_commands_->Poll([&](const CommandRequest& req, const std::string& who) {
+        const CommandOutcome out = Submit(req);
+        RecordCommand(who, req, out);
+        return out;
       });
     }
   }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <limits>
 
@@ -76,19 +77,32 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   // config's range), so that a monitor requesting ipc::kMonitorDeadlineS matches every rig.
   status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus,
                                                     ipc::QosExtras{2e-3 * config_.telemetry.status_period_ms});
-  for (size_t k = 0; k < kCommandTopics.size(); ++k) {
-    command_readers_[k] = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, kCommandTopics[k], ipc::TopicQos::kCommand);
+  if (config_.commands.dds) {
+    for (size_t k = 0; k < kCommandTopics.size(); ++k) {
+      command_readers_[k] = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, kCommandTopics[k], ipc::TopicQos::kCommand);
+    }
+  }
+  if (!config_.commands.local_socket.empty()) local_commands_ = std::make_unique<LocalCommandSocket>(config_.commands.local_socket);
+  if (!config_.log.audit.empty()) {
+    audit_ = std::fopen(config_.log.audit.c_str(), "a");
+    if (audit_ == nullptr) throw std::runtime_error("log.audit " + config_.log.audit + ": " + std::strerror(errno));
   }
   reply_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand);
   event_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Event_desc, ipc::kEventTopic, ipc::TopicQos::kEvent);
   event_log_ = std::make_unique<EventLog>(config_.rig.name, event_writer_.get());
   event_log_->Report(Severity::kInfo, "start", 0,
                      fmt::format("rig '{}': {} Hz, DDS domain {}{}, controller '{}' ({} {}), config {}", config_.rig.name, config_.executive.rate_hz,
-                                 domain, std::string(config_.dds.loopback ? " (loopback)" : "") + (config_.dds.identity.empty() ? "" : ", DDS Security as " + config_.dds.identity), active->name, library->table().name, library->table().version,
+                                 domain,
+                                 std::string(config_.dds.loopback ? " (loopback)" : "") + (config_.dds.identity.empty() ? "" : ", DDS Security as " + config_.dds.identity) +
+                                     (config_.commands.dds ? "" : ", no commands over DDS") +
+                                     (config_.commands.local_socket.empty() ? "" : ", commands on " + config_.commands.local_socket),
+                                 active->name, library->table().name, library->table().version,
                                  config_.hash));
 }
 
-Executive::~Executive() = default;
+Executive::~Executive() {
+  if (audit_ != nullptr) std::fclose(audit_);
+}
 
 void Executive::PrepareSchedule() {
   for (const auto& action : config_.schedule) {

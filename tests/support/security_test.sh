@@ -81,5 +81,27 @@ for _ in $(seq 50); do kill -0 $daemon 2>/dev/null || break; sleep 0.1; done
 wait $daemon
 rc=$?
 [ $rc -eq 0 ] || { echo "FAIL: the daemon exited with $rc after stop"; failures=$((failures + 1)); }
+echo "-- the fallback without certificates: telemetry read-only over DDS, commands on a local socket"
+rig2=secfb-$$
+config2=$work/fallback.toml
+sed -e "s/name = \"trms\"/name = \"$rig2\"/" -e "s/domain = 0/domain = $((domain + 1))/" "$src/config/trms-sim.toml" > "$config2"
+printf '\n[commands]\ndds = false\nlocal_socket = "%s"\n\n[log]\naudit = "%s"\n' "$work/cmd.sock" "$work/audit.jsonl" >> "$config2"
+"$bin/rotorlabd" --config "$config2" > "$work/daemon2.out" 2> "$work/daemon2.err" &
+daemon2=$!
+pids+=($daemon2)
+"$bin/rotorlab-sim" --config "$config2" > "$work/sim2.out" 2> "$work/sim2.err" &
+pids+=($!)
+sleep 1
+R2() { "$bin/rotorlab" "$@" -c "$config2" --timeout 4; }
+check 0 "fallback: Status over DDS" R2 status
+check 2 "fallback: no command over DDS" R2 swap pid_b
+check 0 "fallback: swap on the local socket" R2 swap pid_b --socket "$work/cmd.sock"
+check 4 "fallback: a path as a controller name on the socket is refused" R2 swap ../../tmp/evil --socket "$work/cmd.sock"
+check 0 "fallback: stop on the socket" R2 stop --socket "$work/cmd.sock"
+wait $daemon2 || { echo "FAIL: the fallback daemon exited with $?"; failures=$((failures + 1)); }
+echo "-- the audit trail ($work/audit.jsonl)"
+sed 's/^/   /' "$work/audit.jsonl"
+grep -q '"who":"local:uid=[0-9]*([a-z_0-9-]*):pid=[0-9]*","verb":"swap","target":"pid_b".*"applied":true' "$work/audit.jsonl" || { echo "FAIL: the swap is not audited with who sent it"; failures=$((failures + 1)); }
+grep -q '"verb":"swap","target":"../../tmp/evil".*"applied":false' "$work/audit.jsonl" || { echo "FAIL: the refused swap is not audited"; failures=$((failures + 1)); }
 [ $failures -eq 0 ] && echo PASS || { echo "$failures check(s) failed; daemon log:"; tail -20 "$work/daemon.err"; }
 exit $failures

@@ -20,6 +20,7 @@ struct ConnectOptions {
   std::string rig;          ///< only this rig; empty = the config's, or any
   double timeout_s = 5.0;   ///< how long to wait for a first sample
   std::string identity;     ///< DDS Security identity directory (--identity, or ROTORLAB_IDENTITY); empty: none
+  std::string socket;       ///< commands: the daemon's local command socket instead of DDS (--socket)
 };
 
 struct Connection {

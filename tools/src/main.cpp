@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     sub->add_option("--rig", connect.rig, "only this rig");
     sub->add_option("--timeout", connect.timeout_s, "seconds to wait for the rig to answer")->check(CLI::PositiveNumber);
     sub->add_option("--identity", connect.identity, "DDS Security identity directory from scripts/lab-ca.sh (or ROTORLAB_IDENTITY)");
+    sub->add_option("--socket", connect.socket, "commands: the daemon's local command socket (commands.local_socket) instead of DDS");
   };
 
   rotorlab::tools::MonitorOptions monitor;

@@ -46,6 +46,8 @@ struct SafetyConfig {
 /// What the daemon accepts as a command (docs/reliability.md).
 struct CommandsConfig {
   double max_age_s = 10.0;  ///< a command stamped longer ago than this (or this far ahead) is refused, and replays within it
+  bool dds = true;          ///< take commands over DDS; false: telemetry only (the fallback without certificates)
+  std::string local_socket; ///< a Unix socket for commands (empty: none)
 };
 
 struct ExecutiveConfig {
@@ -146,6 +148,7 @@ struct ComediConfig {
 struct LogConfig {
   std::string level = "info";     ///< trace | debug | info | warn | error (the command line's --log-level wins)
   std::string target = "stderr";  ///< stderr (journald captures it under systemd) | journald (structured, directly)
+  std::string audit;              ///< a JSON-lines file: every command, who sent it, what became of it (empty: none)
 };
 
 struct DdsConfig {

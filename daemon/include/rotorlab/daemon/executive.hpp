@@ -20,6 +20,7 @@
 // iceoryx take/publish).
 
 #include <array>
+#include <cstdio>
 #include <map>
 #include <atomic>
 #include <memory>
@@ -33,6 +34,7 @@
 #include "rotorlab/daemon/command_codes.hpp"
 #include "rotorlab/daemon/command_validation.hpp"
 #include "rotorlab/daemon/event_log.hpp"
+#include "rotorlab/daemon/local_commands.hpp"
 #include "rotorlab/daemon/safety_supervisor.hpp"
 #include "rotorlab/daemon/plugin_host.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
@@ -123,6 +125,9 @@ class Executive {
   /// Non-RT (the supervisor, on SIGHUP): re-read the deployment and apply every controller's
   /// changed [controllers.NAME.params] as a live parameter change; anything else needs a restart.
   void ReloadParameters();
+  /// Non-RT (command thread). The event (and log line) of a command carried out or refused, and
+  /// its line in the audit file.
+  void RecordCommand(const std::string& who, const CommandRequest& request, const CommandOutcome& outcome);
 
   void RtThreadMain();
   /// Construction. Turn config_.schedule into schedule_.
@@ -179,7 +184,9 @@ class Executive {
   std::unique_ptr<ipc::DdsWriter> state_writer_;
   std::unique_ptr<ipc::DdsWriter> status_writer_;
   static constexpr std::array<const char*, 3> kCommandTopics = {ipc::kCommandTopic, ipc::kSupervisorCommandTopic, ipc::kStopCommandTopic};
-  std::array<std::unique_ptr<ipc::DdsReader>, 3> command_readers_;  // one per kCommandTopics
+  std::array<std::unique_ptr<ipc::DdsReader>, 3> command_readers_;  // one per kCommandTopics; none with commands.dds = false
+  std::unique_ptr<LocalCommandSocket> local_commands_;             // commands.local_socket
+  std::FILE* audit_ = nullptr;                                     // log.audit, JSON lines
   std::unique_ptr<ipc::DdsWriter> reply_writer_;
   std::unique_ptr<ipc::DdsWriter> event_writer_;
   std::unique_ptr<EventLog> event_log_;
