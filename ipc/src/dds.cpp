@@ -230,6 +230,11 @@ DdsReader::Liveliness DdsReader::PollLiveliness() noexcept {
   return out;
 }
 
+uint32_t DdsReader::MatchedWriters() const noexcept {
+  dds_subscription_matched_status_t status{};
+  return dds_get_subscription_matched_status(reader_.get(), &status) == DDS_RETCODE_OK ? status.current_count : 0;
+}
+
 uint64_t DdsReader::DeadlinesMissed() noexcept {
   dds_requested_deadline_missed_status_t st{};
   return dds_get_requested_deadline_missed_status(reader_.get(), &st) == DDS_RETCODE_OK ? st.total_count : 0;

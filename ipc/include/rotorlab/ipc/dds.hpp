@@ -150,6 +150,9 @@ class DdsReader {
   }
   [[nodiscard]] dds_entity_t handle() const noexcept { return reader_.get(); }
 
+  /// Writers currently matched (discovered and compatible; with DDS Security, also authorised).
+  [[nodiscard]] uint32_t MatchedWriters() const noexcept;
+
   /// Writers of this topic currently alive (liveliness), and how often one was lost so far.
   struct Liveliness {
     uint32_t alive = 0;
