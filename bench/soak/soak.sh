@@ -70,7 +70,7 @@ fi
       "$bin/rotorlab" swap "$c" -c "$config" > /dev/null 2>> "$out/commands.err" && echo ok swap >> "$out/commands.log" || echo refused swap >> "$out/commands.log"
     fi
     if [ $((k % 30)) -eq 0 ]; then
-      "$bin/rotorlab" params --set "ki=0.$(( (k / 30) % 2 + 1 )),0.1" -c "$config" > /dev/null 2>> "$out/commands.err" && echo ok params >> "$out/commands.log" || echo refused params >> "$out/commands.log"
+      "$bin/rotorlab" params pid --set "ki_el=0.$(( (k / 30) % 2 + 4 ))" -c "$config" > /dev/null 2>> "$out/commands.err" && echo ok params >> "$out/commands.log" || echo refused params >> "$out/commands.log"
     fi
   done
 ) &

@@ -42,7 +42,9 @@ set xlabel 'min'
 set ylabel 'RSS [MiB]'
 plot '{out}/samples.csv' every ::1 using ($1/60):($2/1024) with lines title 'rotorlabd RSS'
 set ylabel 'count'
+set yrange [0:*]
 plot '{out}/samples.csv' every ::1 using ($1/60):3 with lines title 'fds', '' every ::1 using ($1/60):4 with lines title 'threads'
+set autoscale y
 set ylabel 'cycles'
 plot '{out}/samples.csv' every ::1 using ($1/60):6 with lines title 'overruns', '' every ::1 using ($1/60):7 with lines title 'missed', '' every ::1 using ($1/60):8 with lines title 'stale'
 unset multiplot

@@ -267,6 +267,13 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.dds.domain = dds.Integer("domain", 0, 0, 230);
   d.dds.loopback = dds.Bool("loopback", true);
   d.dds.identity = dds.String("identity", "");
+  // A relative identity is relative to the deployment file (under systemd the daemon's working
+  // directory is /); trailing slashes are dropped, as the CAs are found in its parent.
+  while (d.dds.identity.size() > 1 && d.dds.identity.back() == '/') d.dds.identity.pop_back();
+  if (!d.dds.identity.empty() && d.dds.identity.front() != '/') {
+    const auto slash = d.path.find_last_of('/');
+    if (slash != std::string::npos) d.dds.identity = d.path.substr(0, slash + 1) + d.dds.identity;
+  }
   dds.Finish();
 
   Section controllers = top.Table("controllers");

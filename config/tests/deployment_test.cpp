@@ -280,3 +280,29 @@ swap = "pid"
   const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad, 6, outputs, none); }, "a reference of the wrong length");
   EXPECT_EQ(e.key(), "schedule.reference");
 }
+
+// Issue 10's keys: the supervisor's limits, command freshness and channels, the audit file, and a
+// DDS Security identity found relative to the deployment file (the daemon runs in / under systemd).
+TEST(Deployment, SafetyCommandsAuditAndIdentity) {
+  const Deployment d = ParseDeployment(std::string(kMinimal) +
+                                           "[safety]\nstale_fault_ms = 400\nbudget_strikes = 5\nhang_ms = 50\n"
+                                           "[commands]\nmax_age_s = 3\ndds = false\nlocal_socket = \"/run/rotorlab/t.sock\"\n"
+                                           "[log]\naudit = \"/var/lib/rotorlab/audit.jsonl\"\n"
+                                           "[dds]\nidentity = \"lab/trms-daemon/\"\n",
+                                       "/etc/rotorlab/trms.toml");
+  EXPECT_DOUBLE_EQ(d.safety.stale_fault_ms, 400.0);
+  EXPECT_EQ(d.safety.budget_strikes, 5);
+  EXPECT_DOUBLE_EQ(d.safety.hang_ms, 50.0);
+  EXPECT_DOUBLE_EQ(d.commands.max_age_s, 3.0);
+  EXPECT_FALSE(d.commands.dds);
+  EXPECT_EQ(d.commands.local_socket, "/run/rotorlab/t.sock");
+  EXPECT_EQ(d.log.audit, "/var/lib/rotorlab/audit.jsonl");
+  EXPECT_EQ(d.dds.identity, "/etc/rotorlab/lab/trms-daemon");
+  // stale_fault_ms may not be shorter than the sensor timeout that precedes it.
+  const auto e = ErrorOf(std::string(kMinimal) + "[executive]\nsensor_timeout_ms = 100\n[safety]\nstale_fault_ms = 50\n");
+  EXPECT_NE(std::string(e.what()).find("safety.stale_fault_ms"), std::string::npos) << e.what();
+  const Deployment defaults = ParseDeployment(kMinimal, "test.toml");
+  EXPECT_DOUBLE_EQ(defaults.safety.stale_fault_ms, 250.0);
+  EXPECT_TRUE(defaults.commands.dds);
+  EXPECT_TRUE(defaults.dds.identity.empty());
+}

@@ -108,7 +108,8 @@ std::string Readable(const std::string& path, const std::string& what) {
 }
 
 // The participant QoS properties of the builtin plugins (PKI-DH, permissions, AES-GCM).
-void SetSecurity(dds_qos_t* q, const std::string& identity) {
+void SetSecurity(dds_qos_t* q, std::string identity) {
+  while (identity.size() > 1 && identity.back() == '/') identity.pop_back();
   const std::string lab = identity.substr(0, identity.find_last_of('/') == std::string::npos ? 0 : identity.find_last_of('/'));
   const std::string root = lab.empty() ? "." : lab;
   dds_qset_prop(q, "dds.sec.auth.library.path", SecurityLibrary("dds_security_auth").c_str());
