@@ -360,9 +360,8 @@ void Executive::CommandThreadMain() {
   };
   while (!stop_.load()) {
     DrainEvents();
-    if (command_readers_[0]) {
-      // The operator's topic is waited on; the supervisor's and stop's are taken in the same pass.
-      (void)command_readers_[0]->WaitForData(0.02);
+    if (command_wait_) {
+      (void)command_wait_->Wait(local_commands_ ? 0.02 : 0.05);  // any of the three command topics
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

@@ -78,8 +78,10 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   status_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus,
                                                     ipc::QosExtras{2e-3 * config_.telemetry.status_period_ms});
   if (config_.commands.dds) {
+    command_wait_ = std::make_unique<ipc::DdsWaitSet>(*dds_);
     for (size_t k = 0; k < kCommandTopics.size(); ++k) {
       command_readers_[k] = std::make_unique<ipc::DdsReader>(*dds_, &rotorlab_msg_Command_desc, kCommandTopics[k], ipc::TopicQos::kCommand);
+      command_wait_->Attach(*command_readers_[k]);
     }
   }
   if (!config_.commands.local_socket.empty()) local_commands_ = std::make_unique<LocalCommandSocket>(config_.commands.local_socket);

@@ -241,6 +241,25 @@ uint64_t DdsReader::DeadlinesMissed() noexcept {
   return dds_get_requested_deadline_missed_status(reader_.get(), &st) == DDS_RETCODE_OK ? st.total_count : 0;
 }
 
+DdsWaitSet::DdsWaitSet(const DdsParticipant& p) {
+  const dds_entity_t ws = dds_create_waitset(p.handle());
+  if (ws < 0) Fail("create waitset", ws);
+  waitset_ = DdsEntity(ws);
+}
+
+void DdsWaitSet::Attach(const DdsReader& reader) {
+  const dds_entity_t c = dds_create_readcondition(reader.handle(), DDS_ANY_STATE);
+  if (c < 0) Fail("create read condition", c);
+  conditions_.emplace_back(c);
+  const dds_return_t rc = dds_waitset_attach(waitset_.get(), c, reader.handle());
+  if (rc < 0) Fail("attach read condition", rc);
+}
+
+bool DdsWaitSet::Wait(double timeout_s) noexcept {
+  dds_attach_t triggered[4];
+  return dds_waitset_wait(waitset_.get(), triggered, 4, static_cast<dds_duration_t>(timeout_s * 1e9)) > 0;
+}
+
 bool DdsReader::WaitForData(double timeout_s) noexcept {
   dds_attach_t triggered[1];
   const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered, 1, static_cast<dds_duration_t>(timeout_s * 1e9));

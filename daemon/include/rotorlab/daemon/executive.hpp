@@ -185,6 +185,7 @@ class Executive {
   std::unique_ptr<ipc::DdsWriter> status_writer_;
   static constexpr std::array<const char*, 3> kCommandTopics = {ipc::kCommandTopic, ipc::kSupervisorCommandTopic, ipc::kStopCommandTopic};
   std::array<std::unique_ptr<ipc::DdsReader>, 3> command_readers_;  // one per kCommandTopics; none with commands.dds = false
+  std::unique_ptr<ipc::DdsWaitSet> command_wait_;                   // wakes on any of them
   std::unique_ptr<LocalCommandSocket> local_commands_;             // commands.local_socket
   std::FILE* audit_ = nullptr;                                     // log.audit, JSON lines
   std::unique_ptr<ipc::DdsWriter> reply_writer_;
