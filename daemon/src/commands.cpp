@@ -69,12 +69,12 @@ void Executive::DrainEvents() {
       case RtEvent::kReleaseBlock: e.instance->ReleaseParams(e.block); break;
       case RtEvent::kRolledBack:
         event_log_->Report(Severity::kWarning, "rollback", e.cycle,
-                           fmt::format("controller '{}' rolled back ({}); '{}' drives the rig again", e.instance->name(), ReasonName(e.reason), active_controller()));
+                           fmt::format("controller '{}' rolled back ({}); '{}' drives the rig again", e.instance->name(), FaultName(e.reason), active_controller()));
         last_reason_.store(static_cast<uint8_t>(e.reason));
         last_event_cycle_.store(e.cycle);
         break;
       case RtEvent::kParamsRolledBack: {
-        event_log_->Report(Severity::kWarning, "params_rollback", e.cycle, fmt::format("new parameters of '{}' rolled back ({})", e.instance->name(), ReasonName(e.reason)));
+        event_log_->Report(Severity::kWarning, "params_rollback", e.cycle, fmt::format("new parameters of '{}' rolled back ({})", e.instance->name(), FaultName(e.reason)));
         auto& history = param_history_[e.instance->name()];
         if (history.size() > 1) history.pop_back();
         e.instance->set_params(history.back());
@@ -94,8 +94,8 @@ void Executive::DrainEvents() {
         break;
       }
       case RtEvent::kScheduled:
-        if (e.reason == Reason::kNone) event_log_->Report(Severity::kInfo, "schedule", e.cycle, fmt::format("scheduled action applied; '{}' active", active_controller()));
-        else event_log_->Report(Severity::kWarning, "schedule", e.cycle, fmt::format("scheduled action refused ({})", ReasonName(e.reason)));
+        if (e.reason == Fault::kNone) event_log_->Report(Severity::kInfo, "schedule", e.cycle, fmt::format("scheduled action applied; '{}' active", active_controller()));
+        else event_log_->Report(Severity::kWarning, "schedule", e.cycle, fmt::format("scheduled action refused ({})", FaultName(e.reason)));
         break;
     }
   }
@@ -192,7 +192,7 @@ CommandOutcome Executive::Submit(const CommandRequest& req) {
       out.text = w.str();
     }
     if (out.result != CommandResult::kOk) {
-      out.message = "candidate '" + req.target + "' refused during its shadow phase (" + ReasonName(reply.reason) + "); '" +
+      out.message = "candidate '" + req.target + "' refused during its shadow phase (" + FaultName(reply.reason) + "); '" +
                     active + "' keeps running";
       return out;
     }

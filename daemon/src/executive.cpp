@@ -128,20 +128,6 @@ void Executive::PrepareSchedule() {
   if (!schedule_.empty()) spdlog::info("schedule: {} timed actions, the first at cycle {}", schedule_.size(), schedule_.front().cycle);
 }
 
-const char* Executive::ReasonName(Reason reason) noexcept {
-  switch (reason) {
-    case Reason::kNone: return "";
-    case Reason::kNonFinite: return "non_finite_output";
-    case Reason::kError: return "controller_error";
-    case Reason::kBudget: return "time_budget";
-    case Reason::kEnvelope: return "envelope";
-    case Reason::kAborted: return "aborted";
-    case Reason::kCrash: return "controller_crash";
-    case Reason::kHang: return "controller_hang";
-  }
-  return "";
-}
-
 uint32_t Executive::AssignSlot(const std::string& name) {
   const uint32_t slot = next_slot_++ % kSlots;
   auto& dst = names_[slot];
@@ -305,7 +291,7 @@ void Executive::Answer(uint64_t cycle) noexcept {
   }
   // Nobody waits for a scheduled request: its outcome goes to the command thread's log.
   PostEvent({RtEvent::kScheduled, reply_.result == CommandResult::kOk ? reply_.effective_cycle : cycle,
-             reply_.result == CommandResult::kOk ? Reason::kNone : (reply_.reason == Reason::kNone ? Reason::kAborted : reply_.reason), nullptr,
+             reply_.result == CommandResult::kOk ? Fault::kNone : (reply_.reason == Fault::kNone ? Fault::kNone : reply_.reason), nullptr,
              nullptr});
 }
 
@@ -382,41 +368,41 @@ void Executive::ServeMailbox(uint64_t cycle) noexcept {
 
 void Executive::CloseWindows(uint64_t cycle) noexcept {
   if (previous_ != nullptr) {
-    PostEvent({RtEvent::kRetire, cycle, Reason::kNone, previous_, nullptr});
+    PostEvent({RtEvent::kRetire, cycle, Fault::kNone, previous_, nullptr});
     previous_ = nullptr;
     previous_slot_rt_ = kNoSlot;
   }
   if (rollback_block_ != nullptr) {
-    PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kNone, active_, rollback_block_});
+    PostEvent({RtEvent::kReleaseBlock, cycle, Fault::kNone, active_, rollback_block_});
     rollback_block_ = nullptr;
   }
 }
 
-bool Executive::OutputHealthy(rl_status status, const double* u, int64_t took_ns, Reason* reason) const noexcept {
+bool Executive::OutputHealthy(rl_status status, const double* u, int64_t took_ns, Fault* reason) const noexcept {
   if (status != RL_OK) {
-    *reason = Reason::kError;
+    *reason = Fault::kControllerError;
     return false;
   }
   for (uint32_t i = 0; i < rig_.n_u; ++i) {
     if (!std::isfinite(u[i])) {
-      *reason = Reason::kNonFinite;
+      *reason = Fault::kNonFiniteOutput;
       return false;
     }
   }
   if (budget_ns_ > 0 && took_ns > budget_ns_) {
-    *reason = Reason::kBudget;
+    *reason = Fault::kTimeBudget;
     return false;
   }
-  if (breach_.fault != Fault::kNone) {  // this cycle's measurement is outside the envelope
-    *reason = Reason::kEnvelope;
+  if (supervisor_.breach().fault != Fault::kNone) {  // this cycle's measurement is outside the envelope
+    *reason = supervisor_.breach().fault;           // kEnvelope or kRate
     return false;
   }
   return true;
 }
 
-void Executive::LatchControllerFault(uint64_t cycle, Reason reason, rl_status status, const double* u, int64_t took_ns) noexcept {
+void Executive::LatchControllerFault(uint64_t cycle, Fault reason, rl_status status, const double* u, int64_t took_ns) noexcept {
   switch (reason) {
-    case Reason::kNonFinite: {
+    case Fault::kNonFiniteOutput: {
       int32_t channel = 0;
       for (uint32_t i = 0; i < rig_.n_u; ++i) {
         if (!std::isfinite(u[i])) {
@@ -427,15 +413,15 @@ void Executive::LatchControllerFault(uint64_t cycle, Reason reason, rl_status st
       supervisor_.Latch({Fault::kNonFiniteOutput, cycle, channel, u[channel], 0.0});
       break;
     }
-    case Reason::kError: supervisor_.Latch({Fault::kControllerError, cycle, -1, static_cast<double>(status), 0.0}); break;
-    case Reason::kEnvelope: supervisor_.Latch(breach_); break;
-    case Reason::kBudget:
+    case Fault::kControllerError: supervisor_.Latch({Fault::kControllerError, cycle, -1, static_cast<double>(status), 0.0}); break;
+    case Fault::kEnvelope:
+    case Fault::kRate: supervisor_.Latch(supervisor_.breach()); break;
+    case Fault::kTimeBudget:
       supervisor_.Latch({Fault::kTimeBudget, cycle, 1, 1e-3 * static_cast<double>(took_ns), 1e-3 * static_cast<double>(budget_ns_)});
       break;
-    case Reason::kCrash: supervisor_.Latch({Fault::kControllerCrash, cycle, -1, static_cast<double>(guard_signal_), 0.0}); break;
-    case Reason::kHang: supervisor_.Latch({Fault::kControllerHang, cycle, -1, static_cast<double>(guard_signal_), config_.safety.hang_ms}); break;
-    case Reason::kNone:
-    case Reason::kAborted: break;
+    case Fault::kControllerCrash: supervisor_.Latch({Fault::kControllerCrash, cycle, -1, static_cast<double>(guard_signal_), 0.0}); break;
+    case Fault::kControllerHang: supervisor_.Latch({Fault::kControllerHang, cycle, -1, static_cast<double>(guard_signal_), config_.safety.hang_ms}); break;
+    default: break;  // the sensor's faults are latched by the supervisor itself
   }
 }
 
@@ -449,7 +435,7 @@ rl_status Executive::GuardedCall(ControllerInstance* c, F&& call) noexcept {
   plugin_call_since_ns_.store(0, std::memory_order_release);
   if (outcome == rt::GuardOutcome::kReturned) return status;
   c->Quarantine();
-  guard_failure_ = outcome == rt::GuardOutcome::kInterrupted ? Reason::kHang : Reason::kCrash;
+  guard_failure_ = outcome == rt::GuardOutcome::kInterrupted ? Fault::kControllerHang : Fault::kControllerCrash;
   guard_signal_ = signal;
   return RL_ERR_INTERNAL;
 }
@@ -459,7 +445,7 @@ void Executive::CommitCandidate(uint64_t cycle) noexcept {
   pending_commit_ = false;
   if (active_->quarantined()) {
     // Nothing to roll back to: the crashed controller goes (its code is never called again).
-    PostEvent({RtEvent::kRetire, cycle, Reason::kNone, active_, nullptr});
+    PostEvent({RtEvent::kRetire, cycle, Fault::kNone, active_, nullptr});
     previous_ = nullptr;
     previous_slot_rt_ = kNoSlot;
   } else {
@@ -497,15 +483,15 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   }
 
   rl_update_out out{u};
-  Reason reason = Reason::kNone;
+  Fault reason = Fault::kNone;
   // The active controller's step, timed and judged (run again after a rollback).
   auto step = [&]() noexcept {
     const int64_t t0 = MonotonicNowNs();
-    guard_failure_ = Reason::kNone;
+    guard_failure_ = Fault::kNone;
     const rl_status st = activated_ ? GuardedCall(active_, [&] { return active_->Update(in, out); }) : RL_ERR_INTERNAL;
     const int64_t took = MonotonicNowNs() - t0;
-    if (guard_failure_ != Reason::kNone || active_->quarantined()) {
-      reason = guard_failure_ != Reason::kNone ? guard_failure_ : Reason::kCrash;  // a crash in activate, too
+    if (guard_failure_ != Fault::kNone || active_->quarantined()) {
+      reason = guard_failure_ != Fault::kNone ? guard_failure_ : Fault::kControllerCrash;  // a crash in activate, too
       last_took_ns_ = took;
       return false;
     }
@@ -548,12 +534,12 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     double shadow_u[ipc::kMaxChannels];
     rl_update_out shadow_out{shadow_u};
     const bool first = shadow_remaining_ == current_.shadow_cycles;
-    guard_failure_ = Reason::kNone;
+    guard_failure_ = Fault::kNone;
     const rl_status cst = first ? GuardedCall(candidate_, [&] { return candidate_->Activate(seed); }) : RL_OK;
     const int64_t c0 = MonotonicNowNs();
     const rl_status cs = cst == RL_OK ? GuardedCall(candidate_, [&] { return candidate_->Update(in, shadow_out); }) : cst;
-    Reason creason = guard_failure_;
-    if (creason != Reason::kNone || !OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, &creason)) {
+    Fault creason = guard_failure_;
+    if (creason != Fault::kNone || !OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, &creason)) {
       reply_.result = CommandResult::kRefused;
       reply_.reason = creason;
       reply_.effective_cycle = 0;
@@ -576,7 +562,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
         if (commit_after_shadow_) {
           pending_commit_ = true;  // next cycle's boundary
         } else {
-          PostEvent({RtEvent::kRetire, cycle, Reason::kNone, candidate_, nullptr});
+          PostEvent({RtEvent::kRetire, cycle, Fault::kNone, candidate_, nullptr});
           candidate_ = nullptr;
           candidate_slot_.store(kNoSlot, std::memory_order_release);
           reply_.effective_cycle = cycle;
@@ -590,7 +576,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   // Outside a rollback window, one cycle over the budget is a strike: the supervisor latches
   // time_budget after safety.budget_strikes in a row (a VM's single hiccup must not stop a rig).
   const bool over_budget = budget_ns_ > 0 && last_took_ns_ > budget_ns_;
-  if (!healthy && reason == Reason::kBudget) {
+  if (!healthy && reason == Fault::kTimeBudget) {
     stats_.budget_or_envelope.store(stats_.budget_or_envelope.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     healthy = !supervisor_.CountBudget(cycle, true, 1e-3 * static_cast<double>(last_took_ns_), 1e-3 * static_cast<double>(budget_ns_));
     if (healthy) return true;
@@ -599,7 +585,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   }
   if (!healthy) {
     // A controller fault outside any window: latched until `rotorlab reset`.
-    if (reason != Reason::kBudget) LatchControllerFault(cycle, reason, last_status_, u, last_took_ns_);
+    if (reason != Fault::kTimeBudget) LatchControllerFault(cycle, reason, last_status_, u, last_took_ns_);
     activated_ = false;
     return false;
   }
@@ -666,7 +652,6 @@ void Executive::RtLoop() noexcept {
     // and rate. In lockstep time stands still between samples, so a sample is never old.
     const int64_t age_ns = have_sample && !lockstep ? wake.woke_ns - last_fresh_ns : 0;
     const SafetySupervisor::SensorVerdict verdict = supervisor_.CheckSensor(cycle, have_sample, fresh, age_ns, sample.y, sample.t_sample_ns);
-    breach_ = supervisor_.breach();
     have_fresh_now_ = have_sample && age_ns <= stale_after_ns;
 
     // 3. Controller, or the safe output when the sensor data or the controller cannot be trusted.
@@ -698,7 +683,7 @@ void Executive::RtLoop() noexcept {
     // A fault latched this cycle (by the sensor check or the controller's): to the event log.
     if (supervisor_.faults_latched() != faults_reported_) {
       faults_reported_ = supervisor_.faults_latched();
-      RtEvent e{RtEvent::kFault, cycle, Reason::kNone, nullptr, nullptr};
+      RtEvent e{RtEvent::kFault, cycle, Fault::kNone, nullptr, nullptr};
       e.fault = supervisor_.latched_fault();
       PostEvent(e);
     }
@@ -746,15 +731,15 @@ void Executive::RtLoop() noexcept {
   PublishCommand(safe_u_, last_seq, ipc::kCommandSafe | ipc::kCommandFinal);
   if (reply_pending_) {
     reply_.result = CommandResult::kRefused;
-    reply_.reason = Reason::kAborted;
+    reply_.reason = Fault::kNone;
     reply_.effective_cycle = 0;
     Answer(cycle);
     reply_pending_ = false;
-    if (current_.kind == RtRequestMessage::kParams) PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kAborted, active_, current_.block});
+    if (current_.kind == RtRequestMessage::kParams) PostEvent({RtEvent::kReleaseBlock, cycle, Fault::kNone, active_, current_.block});
   }
-  if (candidate_ != nullptr) PostEvent({RtEvent::kRetire, cycle, Reason::kAborted, candidate_, nullptr});
-  if (previous_ != nullptr) PostEvent({RtEvent::kRetire, cycle, Reason::kNone, previous_, nullptr});
-  if (rollback_block_ != nullptr) PostEvent({RtEvent::kReleaseBlock, cycle, Reason::kNone, active_, rollback_block_});
+  if (candidate_ != nullptr) PostEvent({RtEvent::kRetire, cycle, Fault::kNone, candidate_, nullptr});
+  if (previous_ != nullptr) PostEvent({RtEvent::kRetire, cycle, Fault::kNone, previous_, nullptr});
+  if (rollback_block_ != nullptr) PostEvent({RtEvent::kReleaseBlock, cycle, Fault::kNone, active_, rollback_block_});
   candidate_ = previous_ = nullptr;
   rollback_block_ = nullptr;
   FlushEvents();

@@ -38,7 +38,7 @@ void Executive::TelemetryThreadMain() {
     st.param_version = param_version_.load();
     st.swaps = stats_.swaps.load();
     st.rollbacks = stats_.rollbacks.load();
-    ipc::CopyString(st.fault, ReasonName(static_cast<Reason>(last_reason_.load())));
+    ipc::CopyString(st.fault, FaultName(static_cast<Fault>(last_reason_.load())));
     ipc::CopyString(st.safety, SafetyName(static_cast<Safety>(stats_.safety.load())));
     st.cycle = stats_.cycle.load();
     st.uptime_s = NsToSeconds(MonotonicNowNs() - start_ns_);

@@ -82,10 +82,8 @@ class Executive {
   static constexpr const char* kRtThreadName = "rotorlab-rt";
 
  private:
-  /// Why the RT thread rolled a controller back or refused a candidate.
-  enum class Reason : uint8_t { kNone, kNonFinite, kError, kBudget, kEnvelope, kAborted, kCrash, kHang };
-  /// The name Status `fault`, replies and logs use ("" for kNone).
-  static const char* ReasonName(Reason reason) noexcept;
+  // Why the RT thread rolled a controller back, refused a candidate or latched a fault: the
+  // supervisor's Fault (FaultName gives Status `fault`, replies and logs their words).
   struct RtRequestMessage {
     enum Kind : uint32_t { kTimingReset, kSwap, kShadow, kReference, kParams, kReset } kind;
     ControllerInstance* candidate;
@@ -99,7 +97,7 @@ class Executive {
   struct RtReplyMessage {
     uint64_t effective_cycle;
     CommandResult result;
-    Reason reason;
+    Fault reason;
     Fault persists{};  // reset refused: what still holds
     uint64_t shadow_cycles;
     double max_abs_diff[ipc::kMaxChannels];
@@ -109,7 +107,7 @@ class Executive {
   struct RtEvent {
     enum Kind : uint8_t { kRetire, kReleaseBlock, kRolledBack, kParamsRolledBack, kFault, kScheduled } kind;
     uint64_t cycle;
-    Reason reason;
+    Fault reason;
     ControllerInstance* instance;
     rl_param_block* block;
     FaultRecord fault{};  // kFault: what the supervisor latched
@@ -148,7 +146,7 @@ class Executive {
   void CloseWindows(uint64_t cycle) noexcept;
   /// RT. Is this output (and this cycle's measurement, judged by the supervisor) acceptable?
   /// Sets *reason if not.
-  bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, Reason* reason) const noexcept;
+  bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, Fault* reason) const noexcept;
   /// RT. Call into `c` (its update or activate) under the crash guard, visible to the hang
   /// watchdog. A crash or an interrupted hang quarantines `c`, sets guard_failure_ and returns
   /// RL_ERR_INTERNAL.
@@ -158,7 +156,7 @@ class Executive {
   /// controller it replaces is quarantined).
   void CommitCandidate(uint64_t cycle) noexcept;
   /// RT. Latch the fault behind a controller failure outside any rollback window.
-  void LatchControllerFault(uint64_t cycle, Reason reason, rl_status status, const double* u, int64_t took_ns) noexcept;
+  void LatchControllerFault(uint64_t cycle, Fault reason, rl_status status, const double* u, int64_t took_ns) noexcept;
   /// RT. Hand something to the command thread (retried next cycle if the ring is full).
   void PostEvent(const RtEvent& event) noexcept;
   void FlushEvents() noexcept;
@@ -236,10 +234,9 @@ class Executive {
   bool activated_ = false;
   SafetySupervisor supervisor_{SafetyLimits{}};  // configured in the constructor
   uint64_t faults_reported_ = 0;                // latched faults already posted as events
-  FaultRecord breach_{};                        // this cycle's envelope or rate breach (kNone: none)
   bool have_fresh_now_ = false;                 // the sensor is fresh this cycle (for reset)
   int64_t last_took_ns_ = 0;                    // the active controller's last update() time
-  Reason guard_failure_ = Reason::kNone;        // the last GuardedCall's crash or hang
+  Fault guard_failure_ = Fault::kNone;        // the last GuardedCall's crash or hang
   int guard_signal_ = 0;                        // and its signal
   // The hang watchdog's view (supervisor thread): when the guarded call in progress began (0:
   // none) and a count of calls, so that it never interrupts a call that began after it looked.
