@@ -71,7 +71,6 @@ void Executive::DrainEvents() {
         event_log_->Report(Severity::kWarning, "rollback", e.cycle,
                            fmt::format("controller '{}' rolled back ({}); '{}' drives the rig again", e.instance->name(), FaultName(e.reason), active_controller()));
         last_reason_.store(static_cast<uint8_t>(e.reason));
-        last_event_cycle_.store(e.cycle);
         break;
       case RtEvent::kParamsRolledBack: {
         event_log_->Report(Severity::kWarning, "params_rollback", e.cycle, fmt::format("new parameters of '{}' rolled back ({})", e.instance->name(), FaultName(e.reason)));
@@ -80,7 +79,6 @@ void Executive::DrainEvents() {
         e.instance->set_params(history.back());
         param_version_.store(param_version_.load() + 1);
         last_reason_.store(static_cast<uint8_t>(e.reason));
-        last_event_cycle_.store(e.cycle);
         break;
       }
       case RtEvent::kFault: {
@@ -90,7 +88,6 @@ void Executive::DrainEvents() {
           ++faults_total_;
         }
         event_log_->Report(Severity::kError, "fault", e.cycle, Describe(e.fault, false) + "; safe output until `rotorlab reset`");
-        last_event_cycle_.store(e.cycle);
         break;
       }
       case RtEvent::kScheduled:

@@ -577,7 +577,6 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   // time_budget after safety.budget_strikes in a row (a VM's single hiccup must not stop a rig).
   const bool over_budget = budget_ns_ > 0 && last_took_ns_ > budget_ns_;
   if (!healthy && reason == Fault::kTimeBudget) {
-    stats_.budget_or_envelope.store(stats_.budget_or_envelope.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     healthy = !supervisor_.CountBudget(cycle, true, 1e-3 * static_cast<double>(last_took_ns_), 1e-3 * static_cast<double>(budget_ns_));
     if (healthy) return true;
   } else {

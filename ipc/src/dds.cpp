@@ -219,16 +219,9 @@ DdsReader::DdsReader(const DdsParticipant& p, const dds_topic_descriptor_t* type
   if (rc < 0) Fail("attach read condition", rc);
 }
 
-DdsReader::Liveliness DdsReader::PollLiveliness() noexcept {
+uint32_t DdsReader::AliveWriters() noexcept {
   dds_liveliness_changed_status_t st{};
-  Liveliness out;
-  if (dds_get_liveliness_changed_status(reader_.get(), &st) != DDS_RETCODE_OK) return out;
-  // not_alive_count_change counts writers that went alive → not alive since the last poll.
-  if (st.not_alive_count_change > 0) lost_total_ += static_cast<uint64_t>(st.not_alive_count_change);
-  out.alive = st.alive_count;
-  out.not_alive = st.not_alive_count;
-  out.lost_total = lost_total_;
-  return out;
+  return dds_get_liveliness_changed_status(reader_.get(), &st) == DDS_RETCODE_OK ? st.alive_count : 0;
 }
 
 uint32_t DdsReader::MatchedWriters() const noexcept {

@@ -90,8 +90,7 @@ std::vector<RigWatch::Change> RigWatch::Check() {
   const bool deadline_missed = missed > deadlines_missed_;
   deadlines_missed_ = missed;
   // With one rig on the topic, the reader's liveliness count is that rig's.
-  const ipc::DdsReader::Liveliness live = reader_.PollLiveliness();
-  const bool none_alive = rigs_.size() == 1 && live.alive == 0;
+  const bool none_alive = rigs_.size() == 1 && reader_.AliveWriters() == 0;
   for (auto& [name, r] : rigs_) {
     const double silent_s = std::chrono::duration<double>(now - r.last_status).count();
     const double deadline_s = std::min(2.0 * r.period_s, ipc::kMonitorDeadlineS);  // what the daemon offers, at most what we request
@@ -116,11 +115,6 @@ std::vector<RigWatch::Change> RigWatch::Check() {
     out.push_back({Change::kLost, name, why, silent_s});
   }
   return out;
-}
-
-bool RigWatch::lost(const std::string& rig) const {
-  const auto it = rigs_.find(rig);
-  return it != rigs_.end() && it->second.lost;
 }
 
 std::vector<std::string> SplitLabels(const std::string& labels) {

@@ -74,9 +74,7 @@ class RigWatch {
     });
     return Check();
   }
-  [[nodiscard]] bool lost(const std::string& rig) const;
   [[nodiscard]] bool any_seen() const noexcept { return !rigs_.empty(); }
-  ipc::DdsReader& reader() noexcept { return reader_; }
 
  private:
   struct Rig {

@@ -75,7 +75,6 @@ struct Session {
 struct Pending {
   int session;
   uint64_t browser_id;
-  std::string verb;
   Clock::time_point sent;
 };
 
@@ -184,7 +183,7 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
       return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kRefused), e.what());
     }
     if (dds_id == 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kTimeout), "DDS write failed");
-    pending[dds_id] = Pending{id, browser_id, verb, Clock::now()};
+    pending[dds_id] = Pending{id, browser_id, Clock::now()};
   };
 
   web::WebServer::Options server_options;

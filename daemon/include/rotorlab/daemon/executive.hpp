@@ -72,9 +72,6 @@ class Executive {
   /// Name of the active controller (non-RT; for tests and Status).
   [[nodiscard]] std::string active_controller() const;
 
-  /// Events published so far (tests).
-  [[nodiscard]] uint64_t events_published() const { return event_log_->count(); }
-
   /// The STATUS= line for systemd: rig, active controller, cycle, safety state (non-RT).
   [[nodiscard]] std::string ServiceStatus() const;
 
@@ -219,7 +216,6 @@ class Executive {
   std::atomic<uint32_t> candidate_slot_{kNoSlot};
   std::atomic<uint64_t> param_version_{0};
   std::atomic<uint8_t> last_reason_{0};
-  std::atomic<uint64_t> last_event_cycle_{0};
   // The latched fault as the non-RT side knows it (from the RT thread's kFault event; cleared by
   // a successful reset), for Status and replies.
   mutable std::mutex fault_mutex_;

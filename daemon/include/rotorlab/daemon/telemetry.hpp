@@ -46,7 +46,6 @@ struct LoopStats {
   std::atomic<uint64_t> commands{0};   ///< actuator commands published
   std::atomic<uint64_t> swaps{0};      ///< controller swaps committed
   std::atomic<uint64_t> rollbacks{0};  ///< automatic rollbacks (controller or parameters)
-  std::atomic<uint64_t> budget_or_envelope{0};  ///< cycles over the time budget or out of the envelope, outside a window
   std::atomic<uint8_t> safety{0};
   std::atomic<bool> running{false};
 };

@@ -154,19 +154,13 @@ class DdsReader {
   /// Writers currently matched (discovered and compatible; with DDS Security, also authorised).
   [[nodiscard]] uint32_t MatchedWriters() const noexcept;
 
-  /// Writers of this topic currently alive (liveliness), and how often one was lost so far.
-  struct Liveliness {
-    uint32_t alive = 0;
-    uint32_t not_alive = 0;
-    uint64_t lost_total = 0;  ///< alive → not alive transitions since the reader was created
-  };
-  /// Not realtime-safe. Reads (and resets the "changed" flag of) Cyclone's liveliness status.
-  [[nodiscard]] Liveliness PollLiveliness() noexcept;
+  /// Not realtime-safe. The writers of this topic alive now (liveliness); reads, and so resets,
+  /// Cyclone's "changed" flag of the status.
+  [[nodiscard]] uint32_t AliveWriters() noexcept;
   /// Requested deadlines missed so far (a writer that stopped writing, alive or not).
   [[nodiscard]] uint64_t DeadlinesMissed() noexcept;
 
  private:
-  uint64_t lost_total_ = 0;
   DdsEntity topic_;
   DdsEntity reader_;
   DdsEntity waitset_;
