@@ -39,21 +39,15 @@ std::optional<Reply> ViaDds(const ConnectOptions& connect, const CommandOptions&
   }
   CommandChannel channel(c, "rotorlab");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(connect.timeout_s);
-  // A reliable writer delivers only to readers it has discovered: wait for the daemon's.
-  uint32_t matched = 0;
+  bool ready = false;
   try {
-    // Both ways: the daemon's command reader, and its reply writer (with DDS Security each match
-    // waits for a handshake; a reply sent before ours is matched would be lost).
-    while (((matched = channel.matched(command.verb)) == 0 || channel.replies_matched() == 0) && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    if (channel.replies_matched() == 0) matched = 0;
+    while (!(ready = channel.Ready(command.verb)) && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   } catch (const std::exception& e) {  // DDS Security: this identity may not send the verb
     std::fprintf(stderr, "rotorlab %s: refused here: %s\n", command.verb.c_str(), e.what());
     *rc = 4;
     return std::nullopt;
   }
-  if (matched == 0) {
+  if (!ready) {
     std::fprintf(stderr, "rotorlab %s: %s\n", command.verb.c_str(), NoAnswerMessage("command reader", c, connect.timeout_s).c_str());
     *rc = 2;
     return std::nullopt;

@@ -101,11 +101,12 @@ class CommandChannel {
  public:
   /// `tool` names the client in the daemon's events and log: "host:pid:tool".
   CommandChannel(const Connection& c, const std::string& tool);
-  /// Daemons' command readers matched so far on the verb's topic (a reliable write reaches only
-  /// discovered readers). @throws std::runtime_error if this identity may not publish there.
-  [[nodiscard]] uint32_t matched(const std::string& verb) { return Writer(verb).MatchedReaders(); }
-  /// Daemons' reply writers matched: a reply sent before this would be lost (replies are volatile).
-  [[nodiscard]] uint32_t replies_matched() const noexcept { return replies_.MatchedWriters(); }
+  /// Can a command with this verb be sent and answered now? Both ways must be matched: a daemon's
+  /// command reader on the verb's topic (a reliable write reaches only discovered readers), and
+  /// its reply writer (replies are volatile: one sent before the match is lost; with DDS Security
+  /// each match waits for a handshake). @throws std::runtime_error if this identity may not
+  /// publish on the verb's topic.
+  [[nodiscard]] bool Ready(const std::string& verb) { return Writer(verb).MatchedReaders() > 0 && replies_.MatchedWriters() > 0; }
   /// Write one Command; returns its id, or 0 if the DDS write failed. `on_behalf_of` is appended
   /// to the client name ("host:pid:web/10.0.0.7"), so that the rig's events say who asked.
   uint64_t Send(const std::string& rig, const std::string& verb, const std::string& target, std::vector<double> values, double ramp_s,

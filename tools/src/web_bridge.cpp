@@ -8,6 +8,7 @@
 #include <openssl/crypto.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,7 @@
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/common/signals.hpp"
 #include "rotorlab/daemon/command_codes.hpp"
+#include "rotorlab/daemon/command_validation.hpp"
 #include "rotorlab/web/server.hpp"
 
 namespace rotorlab::tools {
@@ -61,11 +63,10 @@ std::string Message(std::string_view type, const std::function<void(json::Writer
   return w.str();
 }
 
-// The verbs a session may send, and whether they need the operator role.
-const std::map<std::string, bool, std::less<>> kVerbs = {
-    {"reference", true}, {"swap", true}, {"shadow", true}, {"params", true}, {"params_rollback", true},
-    {"reset", true}, {"timing_reset", true}, {"stop", false},
-};
+// The daemon's verbs (daemon::kVerbs); all but stop need the operator role.
+bool KnownVerb(const std::string& verb) {
+  return std::find(std::begin(daemon::kVerbs), std::end(daemon::kVerbs), verb) != std::end(daemon::kVerbs);
+}
 
 struct Session {
   std::string peer;
@@ -159,10 +160,9 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
     const std::string verb = str("verb"), target = str("target"), text_arg = str("text");
     std::string rig = str("rig");
     if (rig.empty()) rig = c.rig_filter;
-    const auto allowed = kVerbs.find(verb);
-    if (allowed == kVerbs.end()) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kUnknownVerb), "unknown verb \"" + verb + "\"");
+    if (!KnownVerb(verb)) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kUnknownVerb), "unknown verb \"" + verb + "\"");
     const bool query = verb == "params" && text_arg.empty();  // shows the parameters, changes nothing
-    if (allowed->second && !query && !s.op) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kRefused), "not authorised: sign in as operator first");
+    if (verb != "stop" && !query && !s.op) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kRefused), "not authorised: sign in as operator first");
     if (rig.empty() || rig.size() > 48 || target.size() > 48 || text_arg.size() > 1024) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kInvalid), "rig, target or text missing or too long");
     std::vector<double> values;
     if (m.contains("values")) {
@@ -176,7 +176,7 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
     if (!std::isfinite(ramp_s) || ramp_s < 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kInvalid), "ramp_s: a finite number >= 0");
     uint64_t dds_id = 0;
     try {
-      if (commands.matched(verb) == 0) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kTimeout), "no rig's command reader is reachable");
+      if (!commands.Ready(verb)) return reply(id, browser_id, static_cast<int>(daemon::CommandResult::kTimeout), "no rig's command reader is reachable");
       const std::string peer_ip = s.peer.substr(0, s.peer.find(':'));
       dds_id = commands.Send(rig, verb, target, values, ramp_s, text_arg, peer_ip);
     } catch (const std::exception& e) {  // DDS Security: the bridge's identity may not send this verb
