@@ -3,7 +3,7 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
-#include <cstdlib>
+#include <map>
 #include <mutex>
 
 namespace rotorlab::ipc {
@@ -131,12 +131,41 @@ void SetSecurity(dds_qos_t* q, std::string identity) {
 
 }  // namespace
 
-DdsParticipant::DdsParticipant(int domain_id, bool loopback, const std::string& identity) : domain_id_(domain_id) {
-  if (loopback) {
-    const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), LoopbackConfigXml().c_str());
-    // PRECONDITION_NOT_MET: this process already created the domain; reuse it.
-    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) Fail("create loopback domain " + std::to_string(domain_id), domain);
+namespace {
+
+// The loopback domains this process created explicitly, with the participants using each. A
+// domain created by dds_create_domain lives until it is deleted, and with it Cyclone's threads:
+// left to the end of the process, they were still running when OpenSSL's atexit cleanup freed the
+// crypto library under DDS Security's plugins, and processes crashed as they exited. The last
+// participant on a domain deletes it, so nothing of Cyclone outlives the participants.
+std::mutex g_domains_mutex;
+std::map<int, std::pair<dds_entity_t, int>> g_domains;  // domain id → (domain entity, participants)
+
+void AcquireLoopbackDomain(int domain_id) {
+  std::lock_guard lock(g_domains_mutex);
+  auto& [domain, users] = g_domains[domain_id];
+  if (users == 0) {
+    const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain_id), LoopbackConfigXml().c_str());
+    if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {
+      g_domains.erase(domain_id);
+      Fail("create loopback domain " + std::to_string(domain_id), d);
+    }
+    domain = d > 0 ? d : 0;  // PRECONDITION_NOT_MET: created elsewhere, not ours to delete
   }
+  ++users;
+}
+
+void ReleaseLoopbackDomain(int domain_id) {
+  std::lock_guard lock(g_domains_mutex);
+  const auto it = g_domains.find(domain_id);
+  if (it == g_domains.end() || --it->second.second > 0) return;
+  if (it->second.first > 0) (void)dds_delete(it->second.first);
+  g_domains.erase(it);
+}
+
+}  // namespace
+
+DdsParticipant::DdsParticipant(int domain_id, bool loopback, const std::string& identity) : domain_id_(domain_id), loopback_(loopback) {
   dds_qos_t* q = nullptr;
   if (!identity.empty()) {
     q = dds_create_qos();
@@ -147,24 +176,18 @@ DdsParticipant::DdsParticipant(int domain_id, bool loopback, const std::string& 
       throw;
     }
   }
+  if (loopback_) AcquireLoopbackDomain(domain_id);
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), q, nullptr);
   if (q != nullptr) dds_delete_qos(q);
-  if (!identity.empty() && participant_ > 0) {
-    // The security plugins initialised OpenSSL just now, which registered its cleanup with
-    // atexit. Cyclone's threads (and an explicitly created domain, like the loopback one) live
-    // until exit; if OpenSSL's cleanup ran first, a crypto call in flight would crash the process
-    // as it exits (seen). atexit handlers run last-registered first: this one shuts Cyclone down
-    // before OpenSSL goes.
-    static std::once_flag once;
-    std::call_once(once, [] { std::atexit([] { (void)dds_delete(DDS_CYCLONEDDS_HANDLE); }); });
-  }
   if (participant_ < 0) {
+    if (loopback_) ReleaseLoopbackDomain(domain_id);
     Fail("create participant on domain " + std::to_string(domain_id) + (identity.empty() ? "" : " with the DDS Security identity " + identity), participant_);
   }
 }
 
 DdsParticipant::~DdsParticipant() {
   if (participant_ > 0) dds_delete(participant_);
+  if (loopback_) ReleaseLoopbackDomain(domain_id_);
 }
 
 DdsEntity::~DdsEntity() {

@@ -55,6 +55,7 @@ class DdsParticipant {
 
  private:
   int domain_id_;
+  bool loopback_;  // holds a reference on the process's loopback domain
   dds_entity_t participant_ = 0;
 };
 
