@@ -112,21 +112,21 @@ void SetSecurity(dds_qos_t* q, std::string identity) {
   while (identity.size() > 1 && identity.back() == '/') identity.pop_back();
   const std::string lab = identity.substr(0, identity.find_last_of('/') == std::string::npos ? 0 : identity.find_last_of('/'));
   const std::string root = lab.empty() ? "." : lab;
-  dds_qset_prop(q, "dds.sec.auth.library.path", SecurityLibrary("dds_security_auth").c_str());
-  dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
-  dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
+  // Each builtin plugin: its library and its init and finalize functions.
+  auto plugin = [q](const std::string& kind, const char* library, const std::string& function) {
+    dds_qset_prop(q, ("dds.sec." + kind + ".library.path").c_str(), SecurityLibrary(library).c_str());
+    dds_qset_prop(q, ("dds.sec." + kind + ".library.init").c_str(), ("init_" + function).c_str());
+    dds_qset_prop(q, ("dds.sec." + kind + ".library.finalize").c_str(), ("finalize_" + function).c_str());
+  };
+  plugin("auth", "dds_security_auth", "authentication");
+  plugin("access", "dds_security_ac", "access_control");
+  plugin("crypto", "dds_security_crypto", "crypto");
   dds_qset_prop(q, "dds.sec.auth.identity_ca", Readable(root + "/identity_ca.pem", "identity CA").c_str());
   dds_qset_prop(q, "dds.sec.auth.identity_certificate", Readable(identity + "/cert.pem", "certificate").c_str());
   dds_qset_prop(q, "dds.sec.auth.private_key", Readable(identity + "/key.pem", "private key").c_str());
-  dds_qset_prop(q, "dds.sec.access.library.path", SecurityLibrary("dds_security_ac").c_str());
-  dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
-  dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
   dds_qset_prop(q, "dds.sec.access.permissions_ca", Readable(root + "/permissions_ca.pem", "permissions CA").c_str());
   dds_qset_prop(q, "dds.sec.access.governance", Readable(root + "/governance.p7s", "governance").c_str());
   dds_qset_prop(q, "dds.sec.access.permissions", Readable(identity + "/permissions.p7s", "permissions").c_str());
-  dds_qset_prop(q, "dds.sec.crypto.library.path", SecurityLibrary("dds_security_crypto").c_str());
-  dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
-  dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
 }
 
 }  // namespace

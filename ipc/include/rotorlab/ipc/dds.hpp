@@ -109,29 +109,9 @@ class DdsReader {
   /// Block until data is available or timeout_s passes. True if data is available.
   bool WaitForData(double timeout_s) noexcept;
 
-  /// Take every available sample (loaned) and call f(const T&) for each valid one. Returns count.
-  template <typename T, typename F>
-  size_t TakeEach(F&& f) {
-    constexpr int kBatch = 64;
-    void* samples[kBatch] = {};
-    dds_sample_info_t infos[kBatch];
-    size_t count = 0;
-    while (true) {
-      const dds_return_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
-      if (n <= 0) break;
-      for (int i = 0; i < n; ++i) {
-        if (infos[i].valid_data) {
-          f(*static_cast<const T*>(samples[i]));
-          ++count;
-        }
-      }
-      dds_return_loan(reader_.get(), samples, n);
-      if (n < kBatch) break;
-    }
-    return count;
-  }
-  /// Like TakeEach, but also for samples without data (an instance disposed, or left without
-  /// alive writers: only its key fields are set): f(const T&, const dds_sample_info_t&).
+  /// Take every available sample (loaned) and call f(const T&, const dds_sample_info_t&) for each,
+  /// also those without data (an instance disposed, or left without alive writers: only its key
+  /// fields are set). Returns the count.
   template <typename T, typename F>
   size_t TakeEachWithInfo(F&& f) {
     constexpr int kBatch = 64;
@@ -148,6 +128,17 @@ class DdsReader {
       dds_return_loan(reader_.get(), samples, n);
       if (n < kBatch) break;
     }
+    return count;
+  }
+  /// Take every available sample and call f(const T&) for each valid one. Returns their count.
+  template <typename T, typename F>
+  size_t TakeEach(F&& f) {
+    size_t count = 0;
+    TakeEachWithInfo<T>([&](const T& sample, const dds_sample_info_t& info) {
+      if (!info.valid_data) return;
+      f(sample);
+      ++count;
+    });
     return count;
   }
   [[nodiscard]] dds_entity_t handle() const noexcept { return reader_.get(); }
