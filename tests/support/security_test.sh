@@ -35,13 +35,16 @@ rig=sec-$$
 config=$work/rig.toml
 sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = $domain\nidentity = \"${lab//\//\\/}\/trms-daemon\"/" "$src/config/trms-sim.toml" > "$config"
 grep -q "^identity = " "$config" || { echo "FAIL: could not give the deployment its identity"; exit 1; }
-"$bin/rotorlabd" --config "$config" > "$work/daemon.out" 2> "$work/daemon.err" &
-daemon=$!
-pids+=($daemon)
-"$bin/rotorlab-sim" --config "$config" > "$work/sim.out" 2> "$work/sim.err" &
-pids+=($!)
-sleep 1
-kill -0 $daemon 2>/dev/null || { echo "FAIL: the secured daemon did not start"; cat "$work/daemon.err"; exit 1; }
+start_rig() {  # config tag: rotorlabd and rotorlab-sim on it; the daemon's pid in $daemon
+  "$bin/rotorlabd" --config "$1" > "$work/daemon$2.out" 2> "$work/daemon$2.err" &
+  daemon=$!
+  pids+=($daemon)
+  "$bin/rotorlab-sim" --config "$1" > "$work/sim$2.out" 2> "$work/sim$2.err" &
+  pids+=($!)
+  sleep 1
+  kill -0 $daemon 2>/dev/null || { echo "FAIL: rotorlabd did not start on $1"; cat "$work/daemon$2.err"; exit 1; }
+}
+start_rig "$config" ""
 R() { "$bin/rotorlab" "$@" -c "$config" --timeout 6; }
 
 echo "-- authenticated participants read telemetry"
@@ -86,12 +89,8 @@ rig2=secfb-$$
 config2=$work/fallback.toml
 sed -e "s/name = \"trms\"/name = \"$rig2\"/" -e "s/domain = 0/domain = $((domain + 1))/" "$src/config/trms-sim.toml" > "$config2"
 printf '\n[commands]\ndds = false\nlocal_socket = "%s"\n\n[log]\naudit = "%s"\n' "$work/cmd.sock" "$work/audit.jsonl" >> "$config2"
-"$bin/rotorlabd" --config "$config2" > "$work/daemon2.out" 2> "$work/daemon2.err" &
-daemon2=$!
-pids+=($daemon2)
-"$bin/rotorlab-sim" --config "$config2" > "$work/sim2.out" 2> "$work/sim2.err" &
-pids+=($!)
-sleep 1
+start_rig "$config2" 2
+daemon2=$daemon
 R2() { "$bin/rotorlab" "$@" -c "$config2" --timeout 4; }
 check 0 "fallback: Status over DDS" R2 status
 check 2 "fallback: no command over DDS" R2 swap pid_b

@@ -42,15 +42,17 @@ std::string StatusJson(const rotorlab_msg_Status& s) {
       .Key("telemetry_dropped").Unsigned(s.telemetry_dropped)
       .Key("config_hash").String(s.config_hash)
       .Key("state_decimation").Unsigned(s.state_decimation)
-      .Key("status_period_s").Number(s.status_period_s)
-      .Key("outputs").BeginArray();
-  for (const auto& label : SplitLabels(s.outputs)) w.String(label);
-  w.EndArray().Key("inputs").BeginArray();
-  for (const auto& label : SplitLabels(s.inputs)) w.String(label);
-  w.EndArray().Key("events").Unsigned(s.events).Key("controllers").BeginArray();
-  for (const auto& name : SplitLabels(s.controllers)) w.String(name);
-  w.EndArray()
-      .Key("latched_fault").String(s.latched_fault)
+      .Key("status_period_s").Number(s.status_period_s);
+  auto list = [&w](const char* key, const char* comma_separated) {  // Status carries them as "a,b"
+    w.Key(key).BeginArray();
+    for (const auto& item : SplitLabels(comma_separated)) w.String(item);
+    w.EndArray();
+  };
+  list("outputs", s.outputs);
+  list("inputs", s.inputs);
+  w.Key("events").Unsigned(s.events);
+  list("controllers", s.controllers);
+  w.Key("latched_fault").String(s.latched_fault)
       .Key("latched_cycle").Unsigned(s.latched_cycle)
       .Key("latched_detail").String(s.latched_detail)
       .Key("faults").Unsigned(s.faults)
