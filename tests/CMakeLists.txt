@@ -79,8 +79,8 @@ rotorlab_integration_test(integration_experiment SOURCES integration/experiment_
 rotorlab_integration_test(integration_flc_stack SOURCES integration/flc_stack_test.cpp)
 rotorlab_integration_test(integration_hinf_stack SOURCES integration/hinf_stack_test.cpp)
 rotorlab_integration_test(integration_service SOURCES integration/service_test.cpp)
-rotorlab_integration_test(integration_record SOURCES integration/record_test.cpp)
-rotorlab_integration_test(integration_monitoring SOURCES integration/monitoring_test.cpp)
+rotorlab_integration_test(integration_record SOURCES integration/record_test.cpp DEPS rotorlab::config)
+rotorlab_integration_test(integration_monitoring SOURCES integration/monitoring_test.cpp DEPS rotorlab::config)
 
 # Fault injection (issue 10): real processes killed, stopped, flooded, loaded; misbehaving test
 # plugins. One ctest entry per group; the load tests run alone, so that their stress-ng does not

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "rotorlab/config/deployment.hpp"
 
 namespace rotorlab::fault {
 
@@ -111,6 +112,8 @@ class Rig {
   ChildProcess& sim() { return *sim_; }
   std::unique_ptr<ChildProcess>& sim_ptr() { return sim_; }
   [[nodiscard]] const std::string& config() const { return config_; }
+  /// The deployment as the processes read it: the limits a test asserts against.
+  [[nodiscard]] rotorlab::config::Deployment deployment() const { return rotorlab::config::LoadDeployment(config_); }
   [[nodiscard]] const std::string& dir() const { return dir_; }
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] const std::string& sim_log() const { return sim_log_; }

@@ -29,7 +29,8 @@ namespace {
 TEST(Fault, KillingTheSimulatorRepeatedlyLatchesTheSafeOutputUntilAReset) {
   Rig rig("killsim", 70);
   rig.Start();
-  const double timeout_cycles = 50.0;  // executive.sensor_timeout_ms at 1 kHz
+  const auto d = rig.deployment();
+  const double timeout_cycles = d.executive.sensor_timeout_ms * 1e-3 * d.executive.rate_hz;
   for (int round = 1; round <= 3; ++round) {
     const auto t_kill = std::chrono::steady_clock::now();
     rig.sim().Signal(SIGKILL);
@@ -97,7 +98,9 @@ TEST(Fault, StoppingTheDaemonLeavesTheRigToTheSimulatorsCommandTimeout) {
   size_t held = 0;
   for (size_t k = best_start - 1; k > 0 && log.At(k, "u_main") == log.At(best_start - 1, "u_main") && log.At(k, "u_tail") == log.At(best_start - 1, "u_tail"); --k) ++held;
   std::printf("[ figure ] daemon stopped 0.6 s: the last command held %zu periods, then the safe output for %zu periods; daemon resumed\n", held, best_len);
-  EXPECT_LE(held, 100U + 2U) << "the simulator's command timeout (100 ms) makes the rig safe";
+  const auto d = rig.deployment();
+  const double timeout_periods = d.sim.command_timeout_ms * 1e-3 * d.sim.rate_hz;
+  EXPECT_LE(static_cast<double>(held), timeout_periods + 2) << "the simulator's command timeout makes the rig safe";
   // No lower bound: the timeout is wall time and the log counts sample periods, of which a
   // stalled VM has fewer in 100 ms (a clean-clone CI run saw 79).
   EXPECT_GE(held, 1U);
@@ -109,9 +112,10 @@ struct Misbehaviour {
 };
 
 TEST(Fault, ControllersThatThrowReturnNanHangOrCrashAreCaughtAndTheDaemonLives) {
+  constexpr uint64_t kGoodUpdates = 1000;  // each misbehaves at update kGoodUpdates + 1
   std::string extra;
   for (const char* kind : {"bad_throw", "bad_nan", "bad_hang", "bad_segv", "bad_abort"}) {
-    extra += std::string("[controllers.") + kind + "]\nplugin = \"" + kind + "\"\n[controllers." + kind + ".params]\nafter = 1000\n";
+    extra += std::string("[controllers.") + kind + "]\nplugin = \"" + kind + "\"\n[controllers." + kind + ".params]\nafter = " + std::to_string(kGoodUpdates) + "\n";
   }
   extra += "[controllers.early_segv]\nplugin = \"bad_segv\"\n[controllers.early_segv.params]\nafter = 10\n";
   Rig rig("plugins", 72, extra);
@@ -125,9 +129,10 @@ TEST(Fault, ControllersThatThrowReturnNanHangOrCrashAreCaughtAndTheDaemonLives) 
     std::string st;
     ASSERT_TRUE(WaitUntil([&] { return Text(st = rig.Status(), "latched_fault") == m.fault; }, 10.0)) << m.controller << ": " << st << rig.DaemonLog();
     const auto at = static_cast<uint64_t>(Number(st, "latched_cycle").value_or(0));
-    std::printf("[ figure ] %-9s -> %-17s latched at cycle %llu, %llu cycles after the swap (misbehaves at update 1001): %s\n", m.controller, m.fault,
-                static_cast<unsigned long long>(at), static_cast<unsigned long long>(at - effective), Text(st, "latched_detail").c_str());
-    EXPECT_EQ(at, effective + 1000) << "found, and the safe output applied, in the cycle it misbehaved";
+    std::printf("[ figure ] %-9s -> %-17s latched at cycle %llu, %llu cycles after the swap (misbehaves at update %llu): %s\n", m.controller, m.fault,
+                static_cast<unsigned long long>(at), static_cast<unsigned long long>(at - effective), static_cast<unsigned long long>(kGoodUpdates + 1),
+                Text(st, "latched_detail").c_str());
+    EXPECT_EQ(at, effective + kGoodUpdates) << "found, and the safe output applied, in the cycle it misbehaved (update 1 is at the swap's cycle)";
     EXPECT_EQ(Text(st, "safety"), "fault");
     ASSERT_TRUE(rig.daemon().running()) << rig.DaemonLog();
     // A reset alone is refused while the crashed controller is the active one (quarantined).
@@ -180,7 +185,10 @@ TEST(Fault, EverySensorFaultTypeOfTheSimulator) {
         {{"name = \"trms-lockstep\"", "name = \"" + rig + "\""}, {"domain = 0", "domain = 73"},
          {"controller = \"pid\"            # active at start: one of [controllers.*]",
           "controller = \"pid\"\noutput_min = [-3.5, -1.2]\noutput_max = [3.5, 1.2]"}});
-    std::ofstream(config, std::ios::app) << "\n[[sim.faults]]\nkind = \"" << c.kind << "\"\nstart_s = 2.0\nduration_s = 0.5\n" << c.extra << "\n";
+    constexpr double kStartS = 2.0;
+    std::ofstream(config, std::ios::app) << "\n[[sim.faults]]\nkind = \"" << c.kind << "\"\nstart_s = " << kStartS << "\nduration_s = 0.5\n" << c.extra << "\n";
+    // Sample k is taken at k periods; the daemon's cycle 1 answers sample 0.
+    const auto fault_cycle = static_cast<uint64_t>(std::llround(kStartS * rotorlab::config::LoadDeployment(config).executive.rate_hz)) + 1;
     const auto run = rotorlab::testing::RunLockstep(config, dir, c.kind, 4.0);
     const std::string log = ChildProcess::ReadFile(dir + "/" + c.kind + "-daemon.err");
     const auto faults = LogLines(log, "safe output until `rotorlab reset`");
@@ -191,7 +199,7 @@ TEST(Fault, EverySensorFaultTypeOfTheSimulator) {
     } else {
       ASSERT_EQ(faults.size(), 1U) << c.kind << ": " << log;
       EXPECT_NE(faults[0].find(c.expect + ":"), std::string::npos) << faults[0];
-      EXPECT_EQ(CycleOf(faults[0]), 2001U) << faults[0];
+      EXPECT_EQ(CycleOf(faults[0]), fault_cycle) << faults[0];
       std::printf("[ figure ] %-12s %s\n", c.kind.c_str(), faults[0].substr(faults[0].find("cycle ")).c_str());
     }
   }

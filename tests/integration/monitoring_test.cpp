@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "rotorlab/config/deployment.hpp"
 
 using rotorlab::testing::ChildProcess;
 
@@ -98,7 +99,7 @@ TEST(Monitoring, EventHistoryCommandsAndStatusLabels) {
   ASSERT_EQ(rc_st, 0);
   EXPECT_NE(status.find("\"outputs\":[\"az[rad]\",\"el[rad]\"]"), std::string::npos) << status;
   EXPECT_NE(status.find("\"inputs\":[\"main[drive units]\",\"tail[drive units]\"]"), std::string::npos) << status;
-  EXPECT_EQ(Field(status, "state_decimation"), 10U) << status;
+  EXPECT_EQ(Field(status, "state_decimation"), static_cast<uint64_t>(rotorlab::config::LoadDeployment(rig.config).telemetry.state_decimation)) << status;
   EXPECT_GE(Field(status, "events"), lines.size()) << status;
 
   daemon.Signal(SIGTERM);

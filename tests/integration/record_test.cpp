@@ -11,6 +11,7 @@
 
 #include "child_process.hpp"
 #include "rotorlab/common/csv_table.hpp"
+#include "rotorlab/config/deployment.hpp"
 
 using rotorlab::testing::ChildProcess;
 
@@ -40,7 +41,8 @@ TEST(Record, ListRecordAndPlotALiveRig) {
   const std::vector<std::string> expected{"t[s]", "cycle", "y_az[rad]", "y_el[rad]", "r_az[rad]", "r_el[rad]", "u_main[drive units]", "u_tail[drive units]", "controller"};
   EXPECT_EQ(table.columns, expected);
   EXPECT_GT(table.rows.size(), 200U);  // State at 100 Hz for 3 s
-  for (size_t k = 1; k < table.rows.size(); ++k) ASSERT_EQ(table.rows[k][1] - table.rows[k - 1][1], 10.0) << "every 10th cycle, none missing";
+  const double decimation = rotorlab::config::LoadDeployment(config).telemetry.state_decimation;
+  for (size_t k = 1; k < table.rows.size(); ++k) ASSERT_EQ(table.rows[k][1] - table.rows[k - 1][1], decimation) << "every State cycle, none missing";
 
   // Without the deployment file: the labels and the decimation come from the rig's Status.
   const auto [rc_bare, bare_out] = rotorlab::testing::RunCapture(
