@@ -426,11 +426,11 @@ void Executive::LatchControllerFault(uint64_t cycle, Fault reason, rl_status sta
 }
 
 template <typename F>
-rl_status Executive::GuardedCall(ControllerInstance* c, F&& call) noexcept {
+rl_status Executive::GuardedCall(ControllerInstance* c, int64_t start_ns, F&& call) noexcept {
   volatile rl_status status = RL_ERR_INTERNAL;  // written inside the guarded region
   int signal = 0;
   plugin_calls_.fetch_add(1, std::memory_order_acq_rel);
-  plugin_call_since_ns_.store(MonotonicNowNs(), std::memory_order_release);
+  plugin_call_since_ns_.store(start_ns, std::memory_order_release);
   const rt::GuardOutcome outcome = rt::RunGuarded([&] { status = call(); }, &signal);
   plugin_call_since_ns_.store(0, std::memory_order_release);
   if (outcome == rt::GuardOutcome::kReturned) return status;
@@ -471,7 +471,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   const uint32_t n_u = rig_.n_u;
   const rl_seed seed{in.y, in.r, last_u_};
   if (pending_commit_) CommitCandidate(cycle);
-  if (!activated_) activated_ = GuardedCall(active_, [&] { return active_->Activate(seed); }) == RL_OK;
+  if (!activated_) activated_ = GuardedCall(active_, MonotonicNowNs(), [&] { return active_->Activate(seed); }) == RL_OK;
   // Live parameters: exchanged in at this boundary, the old ones kept for the rollback window.
   if (reply_pending_ && current_.kind == RtRequestMessage::kParams) {
     active_->ApplyParams(current_.block, seed);
@@ -488,7 +488,7 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
   auto step = [&]() noexcept {
     const int64_t t0 = MonotonicNowNs();
     guard_failure_ = Fault::kNone;
-    const rl_status st = activated_ ? GuardedCall(active_, [&] { return active_->Update(in, out); }) : RL_ERR_INTERNAL;
+    const rl_status st = activated_ ? GuardedCall(active_, t0, [&] { return active_->Update(in, out); }) : RL_ERR_INTERNAL;
     const int64_t took = MonotonicNowNs() - t0;
     if (guard_failure_ != Fault::kNone || active_->quarantined()) {
       reason = guard_failure_ != Fault::kNone ? guard_failure_ : Fault::kControllerCrash;  // a crash in activate, too
@@ -535,9 +535,9 @@ bool Executive::ControlStep(uint64_t cycle, const rl_update_in& in, double* u) n
     rl_update_out shadow_out{shadow_u};
     const bool first = shadow_remaining_ == current_.shadow_cycles;
     guard_failure_ = Fault::kNone;
-    const rl_status cst = first ? GuardedCall(candidate_, [&] { return candidate_->Activate(seed); }) : RL_OK;
-    const int64_t c0 = MonotonicNowNs();
-    const rl_status cs = cst == RL_OK ? GuardedCall(candidate_, [&] { return candidate_->Update(in, shadow_out); }) : cst;
+    const rl_status cst = first ? GuardedCall(candidate_, MonotonicNowNs(), [&] { return candidate_->Activate(seed); }) : RL_OK;
+    const int64_t c0 = MonotonicNowNs();  // the candidate's update alone is judged against the budget
+    const rl_status cs = cst == RL_OK ? GuardedCall(candidate_, c0, [&] { return candidate_->Update(in, shadow_out); }) : cst;
     Fault creason = guard_failure_;
     if (creason != Fault::kNone || !OutputHealthy(cs, shadow_u, MonotonicNowNs() - c0, &creason)) {
       reply_.result = CommandResult::kRefused;

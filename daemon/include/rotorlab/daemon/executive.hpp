@@ -145,10 +145,10 @@ class Executive {
   /// Sets *reason if not.
   bool OutputHealthy(rl_status status, const double* u, int64_t took_ns, Fault* reason) const noexcept;
   /// RT. Call into `c` (its update or activate) under the crash guard, visible to the hang
-  /// watchdog. A crash or an interrupted hang quarantines `c`, sets guard_failure_ and returns
-  /// RL_ERR_INTERNAL.
+  /// watchdog from `start_ns` (the caller's clock reading: no second one per call). A crash or an
+  /// interrupted hang quarantines `c`, sets guard_failure_ and returns RL_ERR_INTERNAL.
   template <typename F>
-  rl_status GuardedCall(ControllerInstance* c, F&& call) noexcept;
+  rl_status GuardedCall(ControllerInstance* c, int64_t start_ns, F&& call) noexcept;
   /// RT. Make the pending candidate active in this cycle (with a rollback window, unless the
   /// controller it replaces is quarantined).
   void CommitCandidate(uint64_t cycle) noexcept;
