@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "rotorlab/common/time.hpp"
 #include "rotorlab/config/deployment.hpp"
+#include "rotorlab/ipc/dds.hpp"
 
 namespace rotorlab::fault {
 
@@ -123,6 +125,21 @@ class Rig {
   std::unique_ptr<ChildProcess> daemon_, sim_;
   int daemon_runs_ = 0, sim_runs_ = 0, cli_runs_ = 0;
 };
+
+/// A Command as a raw DDS writer of a test sends it (floods, replays, stale stamps: what the CLI
+/// never would). The values sequence points at `values`, which must outlive the write.
+inline rotorlab_msg_Command RawCommand(const std::string& rig, const char* client, uint64_t id, const char* verb, const char* target,
+                                       double* values = nullptr, uint32_t n_values = 0, int64_t issued_unix_ns = rotorlab::RealtimeNowNs()) {
+  rotorlab_msg_Command cmd{};
+  rotorlab::ipc::CopyString(cmd.rig, rig);
+  rotorlab::ipc::CopyString(cmd.client, std::string(client));
+  cmd.id = id;
+  rotorlab::ipc::CopyString(cmd.verb, std::string(verb));
+  rotorlab::ipc::CopyString(cmd.target, std::string(target));
+  if (n_values > 0) rotorlab::ipc::BindSequence(cmd.values, values, n_values);
+  cmd.issued_unix_ns = issued_unix_ns;
+  return cmd;
+}
 
 /// The lines of the daemon's log (its Event messages) that contain `what`.
 inline std::vector<std::string> LogLines(const std::string& log, const std::string& what) {

@@ -275,13 +275,7 @@ TEST(Fault, BadCommandsAreRefusedAndChangeNothing) {
   ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
   auto send = [&](uint64_t id, double az, int64_t issued) {
     double values[2] = {az, 0.3};
-    rotorlab_msg_Command cmd{};
-    rotorlab::ipc::CopyString(cmd.rig, rig.name());
-    rotorlab::ipc::CopyString(cmd.client, "replayer");
-    cmd.id = id;
-    rotorlab::ipc::CopyString(cmd.verb, "reference");
-    rotorlab::ipc::BindSequence(cmd.values, values, 2);
-    cmd.issued_unix_ns = issued;
+    rotorlab_msg_Command cmd = RawCommand(rig.name(), "replayer", id, "reference", "", values, 2, issued);
     EXPECT_TRUE(writer.Write(&cmd));
     std::string message;
     int result = -1;
@@ -333,13 +327,7 @@ TEST(Fault, ACommandFloodLeavesTheRtLoopAlone) {
     double values[2] = {0.2, 0.3};
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < kCommands; ++i) {
-      rotorlab_msg_Command cmd{};
-      cmd.issued_unix_ns = rotorlab::RealtimeNowNs();
-      rotorlab::ipc::CopyString(cmd.rig, rig.name());
-      rotorlab::ipc::CopyString(cmd.client, "flood");
-      cmd.id = static_cast<uint64_t>(i) + 1;
-      rotorlab::ipc::CopyString(cmd.verb, "reference");
-      rotorlab::ipc::BindSequence(cmd.values, values, 2);
+      rotorlab_msg_Command cmd = RawCommand(rig.name(), "flood", static_cast<uint64_t>(i) + 1, "reference", "", values, 2);
       (void)writer.Write(&cmd);
     }
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -407,13 +395,7 @@ TEST(FaultLoad, TenThousandSwapsUnderLoad) {
     rotorlab::ipc::DdsReader reader(dds, &rotorlab_msg_CommandReply_desc, rotorlab::ipc::kCommandReplyTopic, rotorlab::ipc::TopicQos::kCommand);
     ASSERT_TRUE(WaitUntil([&] { return writer.MatchedReaders() > 0; }, 10.0));
     for (int i = 0; i < swaps; ++i) {
-      rotorlab_msg_Command cmd{};
-      cmd.issued_unix_ns = rotorlab::RealtimeNowNs();
-      rotorlab::ipc::CopyString(cmd.rig, rig.name());
-      rotorlab::ipc::CopyString(cmd.client, "swapper");
-      cmd.id = static_cast<uint64_t>(i) + 1;
-      rotorlab::ipc::CopyString(cmd.verb, "swap");
-      rotorlab::ipc::CopyString(cmd.target, i % 2 == 0 ? "pid_b" : "pid");
+      rotorlab_msg_Command cmd = RawCommand(rig.name(), "swapper", static_cast<uint64_t>(i) + 1, "swap", i % 2 == 0 ? "pid_b" : "pid");
       const auto s0 = std::chrono::steady_clock::now();
       ASSERT_TRUE(writer.Write(&cmd));
       bool answered = false;
