@@ -13,10 +13,14 @@ namespace rotorlab::logging {
 
 struct Options {
   std::string level = "info";     ///< trace | debug | info | warn | error
-  std::string target = "stderr";  ///< stderr | journald
+  std::string target = "stderr";  ///< stderr (journald when stderr is the journal) | journald
 };
 
-/// Replace the default logger of `program`. @throws std::invalid_argument for an unknown level or target.
+/// True if stderr is the journal stream systemd gave this process (JOURNAL_STREAM names it).
+bool StderrIsJournal();
+
+/// Replace the default logger of `program`. Target "stderr" logs to journald instead when stderr
+/// is the journal (StderrIsJournal), so that the journal keeps each message's priority. @throws std::invalid_argument for an unknown level or target.
 void Configure(const std::string& program, const Options& options);
 
 /// At most `burst` messages of one kind per `window`; the rest are counted and reported with the
