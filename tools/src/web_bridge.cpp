@@ -34,7 +34,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::string DefaultRoot() {
-  // The source tree's page when run from a build tree, else the installed one.
+  // Installed: <prefix>/share/rotorlab/web beside <prefix>/bin, wherever the package put the
+  // prefix (the compiled-in install dir is the build's prefix, not necessarily the package's).
+  // From a build tree: the source tree's page.
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto beside = exe.parent_path().parent_path() / "share" / "rotorlab" / "web";
+    if (std::filesystem::exists(beside / "index.html")) return beside.string();
+  }
   if (std::filesystem::exists(std::string(ROTORLAB_WEB_SOURCE_DIR) + "/index.html")) return ROTORLAB_WEB_SOURCE_DIR;
   return ROTORLAB_WEB_INSTALL_DIR;
 }
