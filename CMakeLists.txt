@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(rotorlab VERSION 0.3.0 LANGUAGES C CXX Fortran)
+project(rotorlab VERSION 0.4.0 LANGUAGES C CXX Fortran)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -65,6 +65,12 @@ endif()
 
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} PATTERN "results" EXCLUDE)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The package's changelog (Debian format, compressed as Debian's policy asks: gzip -9n).
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/packaging/changelog.gz
+                   COMMAND gzip -9nc ${CMAKE_SOURCE_DIR}/packaging/changelog > ${CMAKE_BINARY_DIR}/packaging/changelog.gz
+                   DEPENDS ${CMAKE_SOURCE_DIR}/packaging/changelog)
+add_custom_target(rotorlab_changelog ALL DEPENDS ${CMAKE_BINARY_DIR}/packaging/changelog.gz)
+install(FILES ${CMAKE_BINARY_DIR}/packaging/changelog.gz DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # A Debian package (docs/service.md): `cpack -G DEB` in the build directory. Installed under /usr,
 # the example deployments under /etc/rotorlab; the maintainer scripts add the rotorlab user and
@@ -74,6 +80,15 @@ set(CPACK_PACKAGE_NAME rotorlab)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_CONTACT "rotorlab developers <rotorlab@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Real-time control daemon for rotorcraft lab rigs (TRMS, CE-150, quadrotor)")
+# The extended description (lintian wants one); CPack puts the summary above it as the synopsis.
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "rotorlabd is a deterministic periodic executive for control-engineering labs.
+It loads controller plugins at runtime and hot-swaps them on the running rig,
+exchanges sensor samples and actuator commands with a simulator or a Comedi
+DAQ driver through iceoryx shared memory, and publishes state, status and
+events over Cyclone DDS to monitors and a web ground station.
+.
+The package runs each rig as systemd services (RouDi, the driver, the
+executive) with real-time scheduling granted through capabilities.")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_SET_DESTDIR ON)  # install with CMAKE_INSTALL_PREFIX=/usr into a DESTDIR: the units get /usr paths
 set(CPACK_INSTALL_PREFIX /usr)

@@ -16,6 +16,7 @@ packages=(
   octave octave-control
   gnuplot-nox
   iproute2 tshark openssl
+  debootstrap systemd-container lintian
   libssl-dev nlohmann-json3-dev
   clang libclang-rt-14-dev
   chromium

@@ -38,7 +38,7 @@ size_t KiB(size_t bytes) { return bytes / 1024; }
 std::string ExplainFifoRefusal(int err, long rtprio_limit, const std::string& proc_self_cgroup, const std::string& cgroup_root) {
   std::string text = ErrnoText(err);
   if (err != EPERM) return text;
-  if (rtprio_limit == 0) return text + " (RLIMIT_RTPRIO is 0 and no CAP_SYS_NICE: set LimitRTPRIO= in the unit, or run as root)";
+  if (rtprio_limit == 0) return text + " (RLIMIT_RTPRIO is 0 and no CAP_SYS_NICE: give the process CAP_SYS_NICE, as the rotorlabd@ unit does with AmbientCapabilities=, or run as root)";
   // cgroup v1 lines read "N:cpu,cpuacct:/path"; v2 reads "0::/path".
   std::istringstream lines(proc_self_cgroup);
   std::string line;

@@ -31,7 +31,7 @@ std::vector<std::string> Unprivileged(const std::string& config) {
 
 TEST(RtSetup, RefusedSchedFifoIsFatalAndExplained) {
   const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
-  const std::string config = Variant(dir, "strict", {{"allow_non_rt = true", "allow_non_rt = false"}});
+  const std::string config = Variant(dir, "strict", {});  // the shipped deployment refuses non-RT;
   ChildProcess daemon(Unprivileged(config), dir + "/strict.out", dir + "/strict.err");
   EXPECT_EQ(daemon.WaitFor(20.0), 3) << daemon.Stderr();
   const std::string err = daemon.Stderr();
@@ -42,7 +42,7 @@ TEST(RtSetup, RefusedSchedFifoIsFatalAndExplained) {
 
 TEST(RtSetup, AllowedNonRtRunsAndReportsWhatItGot) {
   const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
-  const std::string config = Variant(dir, "lenient", {});
+  const std::string config = Variant(dir, "lenient", {{"allow_non_rt = false", "allow_non_rt = true"}});
   ChildProcess daemon(Unprivileged(config), dir + "/lenient.out", dir + "/lenient.err");
   const auto [rc, out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "status", "-c", config, "--json", "--timeout", "15"}, dir + "/status", 30.0);
   EXPECT_EQ(rc, 0) << daemon.Stderr();
@@ -54,7 +54,7 @@ TEST(RtSetup, AllowedNonRtRunsAndReportsWhatItGot) {
 
 TEST(RtSetup, MissingCpuIsRefused) {
   const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
-  const std::string config = Variant(dir, "cpu", {{"allow_non_rt = true", "allow_non_rt = false"}, {"cpu = 1 ", "cpu = 1000 "}});
+  const std::string config = Variant(dir, "cpu", {{"cpu = 1 ", "cpu = 1000 "}});
   ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/cpu.out", dir + "/cpu.err");
   EXPECT_EQ(daemon.WaitFor(20.0), 3) << daemon.Stderr();
   EXPECT_NE(daemon.Stderr().find("CPU affinity 1000 refused: Invalid argument (no such CPU online)"), std::string::npos) << daemon.Stderr();
