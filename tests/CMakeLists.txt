@@ -128,3 +128,10 @@ if(CLANGXX)
   add_test(NAME fuzz_brief COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR} 20)
   set_tests_properties(fuzz_brief PROPERTIES LABELS fuzz TIMEOUT 600)
 endif()
+
+# The lab PC, proven on a booted systemd (issue 16): the package installed on a clean Debian 12
+# root booted as a container, its units' lifecycle, hardening, two rigs, reboot, purge, upgrade.
+# Always registered: a machine that cannot boot the container fails it, with the reason. Alone,
+# because its rigs load both CPUs and its container shares the machine's network.
+add_test(NAME system_lab_pc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lab_pc.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(system_lab_pc PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 2400)
