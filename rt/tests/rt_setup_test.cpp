@@ -30,7 +30,7 @@ std::string FakeCgroupRoot(const std::string& dir, const std::string& budget) {
 TEST(RtSetup, ExplainsTheRtprioLimit) {
   const std::string why = ExplainFifoRefusal(EPERM, 0, "", "/nonexistent");
   EXPECT_NE(why.find("RLIMIT_RTPRIO is 0"), std::string::npos) << why;
-  EXPECT_NE(why.find("LimitRTPRIO="), std::string::npos) << why;
+  EXPECT_NE(why.find("give the process CAP_SYS_NICE"), std::string::npos) << why;  // the remedy, as the unit does it
 }
 
 TEST(RtSetup, ExplainsACgroupWithoutRtBudget) {
