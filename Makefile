@@ -24,7 +24,7 @@ demo: build
 	scripts/demo.sh $(BUILD)
 
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	scripts/run-tests.sh $(BUILD) $(JOBS)
 
 # Benchmarks print ratios against references measured in the same run (docs/performance.md).
 bench: build

@@ -32,6 +32,15 @@ function(rotorlab_library name)
   add_library(rotorlab::${name} ALIAS rotorlab_${name})
 endfunction()
 
+# A test that skips says so to ctest, which then reports it "Skipped" instead of passed:
+# GoogleTest's "[  SKIPPED ]" line, or exit code 77 from a script whose tool is missing.
+# `make test` with CI=true fails on any skipped test (scripts/run-tests.sh).
+function(rotorlab_report_skips)
+  if(ARGN)
+    set_tests_properties(${ARGN} PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" SKIP_RETURN_CODE 77)
+  endif()
+endfunction()
+
 # rotorlab_unit_test(name SOURCES ... DEPS ...): a GoogleTest binary registered with ctest, label "unit".
 function(rotorlab_unit_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
@@ -45,4 +54,5 @@ function(rotorlab_unit_test name)
   add_test(NAME ${name} COMMAND ${name})
   set(labels unit ${ARG_LABELS})
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 120)
+  rotorlab_report_skips(${name})
 endfunction()

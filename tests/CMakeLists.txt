@@ -103,19 +103,14 @@ set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi L
 add_test(NAME integration_web_e2e COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/web_e2e.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_web_e2e PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 180)
 
-# The systemd units of a staged install, verified by systemd-analyze (issue 8).
-find_program(SYSTEMD_ANALYZE systemd-analyze)
-if(SYSTEMD_ANALYZE)
-  add_test(NAME service_units COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/verify_units.sh ${CMAKE_BINARY_DIR})
-  set_tests_properties(service_units PROPERTIES LABELS integration TIMEOUT 120)
-endif()
+# The systemd units of a staged install, verified by systemd-analyze (issue 8). Registered even
+# without the tool: the script then skips (exit 77), which CI counts as a failure.
+add_test(NAME service_units COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/verify_units.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(service_units PROPERTIES LABELS integration TIMEOUT 120)
 
 # The Debian package (issue 8), built by CPack and checked without installing it.
-find_program(DPKG_DEB dpkg-deb)
-if(DPKG_DEB)
-  add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/package_deb.sh ${CMAKE_BINARY_DIR})
-  set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 300)
-endif()
+add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/package_deb.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 300)
 
 # DDS Security: authentication, access control by role, the rogue CA (issue 10).
 add_test(NAME integration_security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/security_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
@@ -123,11 +118,8 @@ set_tests_properties(integration_security PROPERTIES FIXTURES_REQUIRED roudi LAB
 
 # libFuzzer targets (tests/fuzz/): the config loader and the command decoder and validator, built
 # with clang in <build>/fuzz and run briefly (20 s each); `make fuzz` runs them longer.
-find_program(CLANGXX clang++)
-if(CLANGXX)
-  add_test(NAME fuzz_brief COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR} 20)
-  set_tests_properties(fuzz_brief PROPERTIES LABELS fuzz TIMEOUT 600)
-endif()
+add_test(NAME fuzz_brief COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR} 20)
+set_tests_properties(fuzz_brief PROPERTIES LABELS fuzz TIMEOUT 600)
 
 # The lab PC, proven on a booted systemd (issue 16): the package installed on a clean Debian 12
 # root booted as a container, its units' lifecycle, hardening, two rigs, reboot, purge, upgrade.
@@ -135,3 +127,7 @@ endif()
 # because its rigs load both CPUs and its container shares the machine's network.
 add_test(NAME system_lab_pc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lab_pc.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(system_lab_pc PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 2400)
+
+# Every test of this directory reports its skips to ctest (see rotorlab_report_skips).
+get_property(rotorlab_all_tests DIRECTORY PROPERTY TESTS)
+rotorlab_report_skips(${rotorlab_all_tests})

@@ -1,22 +1,30 @@
 // The `reference` tier: reruns control/tests/reference/riccati_reference.m in Octave (its control
 // package) and holds every matrix it prints against rotorlab's answer to the same problem.
-// Skipped when Octave is not installed (scripts/install-deps.sh installs it).
+// Skipped only when Octave is not installed (scripts/install-deps.sh installs it; CI fails on a
+// skip); an Octave that fails, e.g. without its control package, fails the test with its stderr.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <sstream>
 
 #include "reference/problems.hpp"
 
 TEST(OctaveReference, EveryMatrixAgrees) {
-  const std::string cmd = "octave --no-gui --quiet --no-window-system " ROTORLAB_REFERENCE_SCRIPT " 2>/dev/null";
+  if (std::system("command -v octave > /dev/null 2>&1") != 0) GTEST_SKIP() << "octave is not installed";
+  const std::string err_path = ::testing::TempDir() + "octave_reference.err";
+  const std::string cmd = "octave --no-gui --quiet --no-window-system " ROTORLAB_REFERENCE_SCRIPT " 2>" + err_path;
   FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string text;
   char buf[4096];
   while (size_t n = fread(buf, 1, sizeof buf, pipe)) text.append(buf, n);
   const int rc = pclose(pipe);
-  if (text.empty()) GTEST_SKIP() << "Octave with the control package is not available (exit " << rc << ")";
+  std::ostringstream err;
+  err << std::ifstream(err_path).rdbuf();
+  ASSERT_EQ(rc, 0) << "Octave failed (status " << rc << "): " << err.str();
+  ASSERT_FALSE(text.empty()) << "Octave printed nothing; its stderr: " << err.str();
 
   const auto ours = rotorlab::control::reference::Compute();
   std::istringstream lines(text);

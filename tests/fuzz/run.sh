@@ -9,7 +9,8 @@ seconds=${2:-20}
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
 out=$build/fuzz
-command -v clang++ >/dev/null || { echo "fuzz: clang++ not installed (scripts/install-deps.sh)" >&2; exit 1; }
+# Without clang the run skips (exit 77: ctest reports it skipped, and CI fails on it).
+command -v clang++ >/dev/null || { echo "skipped: fuzz: clang++ not installed (scripts/install-deps.sh installs it)" >&2; exit 77; }
 cmake -S "$here" -B "$out" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug > "$out.configure.log" 2>&1 || { cat "$out.configure.log"; exit 1; }
 ninja -C "$out" fuzz_config fuzz_command > "$out.build.log" 2>&1 || { cat "$out.build.log"; exit 1; }
 mkdir -p "$out/corpus-config" "$out/corpus-command"

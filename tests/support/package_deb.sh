@@ -5,6 +5,8 @@
 # (stripped) plugins. Installing it and starting the units needs a Debian 12 booted with systemd,
 # which the CI machine is not (docs/service.md). Usage: package_deb.sh BUILD_DIR
 set -euo pipefail
+# Without its tool the test skips (exit 77: ctest reports it skipped, and CI fails on it).
+for tool in dpkg-deb cpack; do command -v "$tool" > /dev/null || { echo "skipped: $tool is not installed (scripts/install-deps.sh installs it)"; exit 77; }; done
 build=$1
 out=$(mktemp -d /tmp/rotorlab-deb-XXXXXX)
 trap 'rm -rf "$out"' EXIT

@@ -4,6 +4,8 @@
 # exit and on any diagnostic (verify only warns, exit 0, about an unknown directive or value).
 # Usage: verify_units.sh BUILD_DIR
 set -euo pipefail
+# Without its tool the test skips (exit 77: ctest reports it skipped, and CI fails on it).
+for tool in systemd-analyze; do command -v "$tool" > /dev/null || { echo "skipped: $tool is not installed (scripts/install-deps.sh installs it)"; exit 77; }; done
 build=$1
 stage=$(mktemp -d /tmp/rotorlab-units-XXXXXX)
 trap 'rm -rf "$stage"' EXIT
