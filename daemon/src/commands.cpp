@@ -54,6 +54,12 @@ std::string ParamsJson(const ControllerInstance& c, uint64_t version, bool activ
 }  // namespace
 
 void Executive::DrainEvents() {
+  const uint64_t dropped = rt_events_dropped_.load(std::memory_order_relaxed);
+  if (dropped != rt_events_dropped_reported_) {
+    event_log_->Report(Severity::kError, "events_dropped", stats_.cycle.load(),
+                       fmt::format("{} RT events lost: the RT-to-command queue and its spill were full ({} since start)", dropped - rt_events_dropped_reported_, dropped));
+    rt_events_dropped_reported_ = dropped;
+  }
   RtEvent e{};
   while (events_.try_pop(e)) {
     switch (e.kind) {

@@ -272,8 +272,14 @@ void Executive::PublishCommand(const double* u, uint64_t for_sample_seq, uint32_
 
 void Executive::PostEvent(const RtEvent& event) noexcept {
   if (n_unsent_ > 0 || !events_.try_push(event)) {
-    // Never lose a retired controller: keep it and retry next cycle (a handful at most).
-    if (n_unsent_ < unsent_.size()) unsent_[n_unsent_++] = event;
+    // Keep what the queue cannot take and retry next cycle. Beyond the spill's 16, the event is
+    // lost (a retired controller then stays allocated): counted, and reported by the command
+    // thread as an Event and in Status.
+    if (n_unsent_ < unsent_.size()) {
+      unsent_[n_unsent_++] = event;
+    } else {
+      rt_events_dropped_.fetch_add(1, std::memory_order_relaxed);
+    }
   }
 }
 

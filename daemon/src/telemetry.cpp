@@ -68,6 +68,7 @@ void Executive::TelemetryThreadMain() {
     ipc::CopyString(st.outputs, signal_labels_.outputs);
     ipc::CopyString(st.inputs, signal_labels_.inputs);
     st.events = event_log_->count();
+    st.events_dropped = rt_events_dropped_.load(std::memory_order_relaxed);
     ipc::CopyString(st.controllers, signal_labels_.controllers);
     {
       std::lock_guard lock(fault_mutex_);

@@ -50,7 +50,7 @@ std::string StatusJson(const rotorlab_msg_Status& s) {
   };
   list("outputs", s.outputs);
   list("inputs", s.inputs);
-  w.Key("events").Unsigned(s.events);
+  w.Key("events").Unsigned(s.events).Key("events_dropped").Unsigned(s.events_dropped);
   list("controllers", s.controllers);
   w.Key("latched_fault").String(s.latched_fault)
       .Key("latched_cycle").Unsigned(s.latched_cycle)

@@ -262,6 +262,8 @@ class Executive {
   double safe_u_[ipc::kMaxChannels] = {};
   std::array<RtEvent, 16> unsent_{};
   size_t n_unsent_ = 0;
+  std::atomic<uint64_t> rt_events_dropped_{0};  ///< RT events lost with the queue and its spill full (RT writes)
+  uint64_t rt_events_dropped_reported_ = 0;     ///< command thread: how many of them it has reported
   uint64_t command_seq_ = 0;
 };
 
