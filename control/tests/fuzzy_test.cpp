@@ -1,6 +1,6 @@
 // The fuzzy controllers of ch. 5: the rule table, the T1 centroid's range, KM = EKM = brute force
 // on random firing intervals (to 1e-12), the antisymmetry Table 5.1 implies for both surfaces, and
-// the IT2 output reducing to a T1-like one as the footprint vanishes.
+// the IT2 output reducing to the type-1 center-of-sets output as the footprint vanishes.
 #include "rotorlab/control/fuzzy.hpp"
 
 #include <gtest/gtest.h>
@@ -86,6 +86,68 @@ TEST(Fuzzy, SurfacesAreAntisymmetricAndIt2AgreesWithItsReductions) {
       ASSERT_NEAR(a.y, b.y, 1e-12);
       ASSERT_LE(a.interval.left, a.interval.right + 1e-15);
     }
+  }
+}
+
+// As the footprint δ vanishes, the upper and lower MFs coincide: every rule fires at one level,
+// the type-reduced interval closes to a point, and that point is the type-1 center-of-sets output
+// (Σ f·y / Σ f over the 25 rules), computed here from the partition and Table 5.1 alone.
+TEST(Fuzzy, It2ReducesToType1CenterOfSetsAsTheFootprintVanishes) {
+  const FuzzyPartition partition;
+  const FuzzyRuleTable rules = ThesisRuleTable();
+  auto mu = [&](double x, size_t k) { return std::max(0.0, 1.0 - std::abs(x - partition.centers[k]) / partition.half_width); };
+  // The output sets' centroids: interior triangles at their centers, the two edge sets clipped to
+  // [−1, 1] at a third of their half-width inside.
+  auto centroid = [&](size_t k) {
+    if (k == 0) return -1.0 + partition.half_width / 3.0;
+    if (k == kFuzzyTerms - 1) return 1.0 - partition.half_width / 3.0;
+    return partition.centers[k];
+  };
+  auto type1_cos = [&](double e, double de) {
+    double num = 0.0, den = 0.0;
+    for (size_t i_de = 0; i_de < kFuzzyTerms; ++i_de) {
+      for (size_t i_e = 0; i_e < kFuzzyTerms; ++i_e) {
+        const double f = std::min(mu(e, i_e), mu(de, i_de));
+        num += f * centroid(rules[i_de][i_e]);
+        den += f;
+      }
+    }
+    return den > 0.0 ? num / den : 0.0;
+  };
+  std::vector<std::pair<double, double>> grid;
+  for (double e = -1.0; e <= 1.0 + 1e-9; e += 0.05) {
+    for (double de = -1.0; de <= 1.0 + 1e-9; de += 0.05) grid.emplace_back(e, de);
+  }
+
+  for (const auto reduction : {TypeReduction::kKarnikMendel, TypeReduction::kEnhancedKarnikMendel}) {
+    const IntervalType2Flc exact(partition, rules, 0.0, reduction);
+    double worst = 0.0;
+    for (const auto& [e, de] : grid) {
+      std::array<double, kFuzzyRules> lower{}, upper{};
+      exact.Fire(e, de, lower, upper);
+      for (size_t i = 0; i < kFuzzyRules; ++i) ASSERT_NEAR(lower[i], upper[i], 1e-15) << "e " << e << " de " << de << " rule " << i;
+      const auto out = exact.Evaluate(e, de);
+      ASSERT_NEAR(out.interval.left, out.interval.right, 1e-12) << "e " << e << " de " << de;
+      worst = std::max(worst, std::abs(out.y - type1_cos(e, de)));
+    }
+    EXPECT_LT(worst, 1e-12) << "δ = 0 against the type-1 center of sets";
+
+    // Shrinking δ closes the interval and brings the output to the δ = 0 one, monotonically.
+    double previous_width = 1e300, previous_gap = 1e300;
+    for (const double footprint : {0.4, 0.2, 0.1, 0.05, 0.01}) {
+      const IntervalType2Flc flc(partition, rules, footprint, reduction);
+      double width = 0.0, gap = 0.0;
+      for (const auto& [e, de] : grid) {
+        const auto out = flc.Evaluate(e, de);
+        width = std::max(width, out.interval.right - out.interval.left);
+        gap = std::max(gap, std::abs(out.y - exact.Evaluate(e, de).y));
+      }
+      EXPECT_LT(width, previous_width) << "δ = " << footprint;
+      EXPECT_LE(gap, previous_gap + 1e-12) << "δ = " << footprint;
+      previous_width = width;
+      previous_gap = gap;
+    }
+    EXPECT_LT(previous_width, 0.05) << "δ = 0.01: the widest interval";
   }
 }
 
