@@ -6,7 +6,12 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <iterator>
 #include <thread>
+#include <vector>
 
 #include "child_process.hpp"
 
@@ -58,4 +63,46 @@ TEST(RtSetup, MissingCpuIsRefused) {
   ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/cpu.out", dir + "/cpu.err");
   EXPECT_EQ(daemon.WaitFor(20.0), 3) << daemon.Stderr();
   EXPECT_NE(daemon.Stderr().find("CPU affinity 1000 refused: Invalid argument (no such CPU online)"), std::string::npos) << daemon.Stderr();
+}
+
+// The shipped lab deployment (rt.allow_non_rt = false) on this machine, as root: the kernel, not
+// rotorlab's report, says the RT thread got SCHED_FIFO at the deployment's priority on its CPU and
+// that the memory is locked. Were RT refused, the daemon would exit 3 (the first test above).
+TEST(RtSetup, LabDeploymentGetsFifoAndLockedMemoryFromTheKernel) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root (or CAP_SYS_NICE and CAP_IPC_LOCK): CI runs as root";
+  const std::string dir = rotorlab::testing::MakeScratchDir("rt-setup");
+  const std::string config = Variant(dir, "granted", {});
+  ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/granted.out", dir + "/granted.err");
+  const auto [rc, out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "status", "-c", config, "--json", "--timeout", "15"}, dir + "/status", 30.0);
+  ASSERT_EQ(rc, 0) << daemon.Stderr();
+  auto read = [](const std::string& path) {
+    std::ostringstream text;
+    text << std::ifstream(path).rdbuf();
+    return text.str();
+  };
+  const std::string proc = "/proc/" + std::to_string(daemon.pid());
+  std::string rt_task;
+  for (const auto& task : std::filesystem::directory_iterator(proc + "/task")) {
+    if (read(task.path().string() + "/comm") == "rotorlab-rt\n") rt_task = task.path().string();
+  }
+  ASSERT_FALSE(rt_task.empty()) << "no thread named rotorlab-rt in " << proc;
+  // Fields 40 (rt_priority) and 41 (policy) of stat, counted after the command's ")" (proc(5)).
+  const std::string stat = read(rt_task + "/stat");
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+  std::vector<std::string> f{std::istream_iterator<std::string>(fields), std::istream_iterator<std::string>()};
+  ASSERT_GT(f.size(), 38u) << stat;
+  EXPECT_EQ(f[37], "80") << "rt_priority";
+  EXPECT_EQ(f[38], "1") << "policy (1 = SCHED_FIFO)";
+  const std::string task_status = read(rt_task + "/status");
+  EXPECT_NE(task_status.find("Cpus_allowed_list:\t1\n"), std::string::npos) << task_status;
+  const std::string status = read(proc + "/status");
+  const auto at = status.find("VmLck:");
+  ASSERT_NE(at, std::string::npos);
+  const long locked_kib = std::stol(status.substr(at + 6));
+  const auto rss_at = status.find("VmRSS:");
+  const long rss_kib = std::stol(status.substr(rss_at + 6));
+  std::printf("[ figure ] rotorlab-rt: SCHED_FIFO %s on CPU 1; VmLck %ld KiB of VmRSS %ld KiB\n", f[37].c_str(), locked_kib, rss_kib);
+  EXPECT_GE(static_cast<double>(locked_kib), 0.9 * static_cast<double>(rss_kib)) << "mlockall(MCL_CURRENT | MCL_FUTURE) locks what is resident";
+  daemon.Signal(SIGTERM);
+  EXPECT_EQ(daemon.WaitFor(5.0), 0);
 }

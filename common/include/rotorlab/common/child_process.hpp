@@ -79,6 +79,7 @@ class ChildProcess {
   }
   [[nodiscard]] std::string Stdout() const { return ReadFile(stdout_path_); }
   [[nodiscard]] std::string Stderr() const { return ReadFile(stderr_path_); }
+  [[nodiscard]] pid_t pid() const { return pid_; }
 
   static std::string ReadFile(const std::string& path) {
     std::ifstream in(path);
