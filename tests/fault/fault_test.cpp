@@ -431,6 +431,10 @@ TEST(FaultLoad, TenThousandSwapsUnderLoad) {
   }
   EXPECT_LE(rollbacks, 0.001 * swaps);
   EXPECT_EQ(Text(after, "safety"), "ok") << after;
+  // No cycle ran on the safe output for lack of a sample during the storm.
+  EXPECT_EQ(Number(after, "stale_cycles").value_or(-1), Number(before, "stale_cycles").value_or(-2)) << after;
+  // Every swap retires a controller through the RT event queue: none of those events was lost.
+  EXPECT_EQ(Number(after, "events_dropped").value_or(-1), 0) << after;
   EXPECT_TRUE(rig.daemon().running());
 }
 

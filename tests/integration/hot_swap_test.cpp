@@ -327,6 +327,11 @@ TEST(HotSwap, StormOf1000SwapsAt1kHz) {
   rotorlab::testing::ExpectNoAllocationsOrLocks(counts, "the RT thread");
   std::sort(latency.begin(), latency.end());
   ASSERT_FALSE(latency.empty());
+  // A swap commits at the first cycle boundary after its request (docs/performance.md): counted
+  // from the cycle read just before the request, 1 or 2. The tail beyond p99 is this thread's own
+  // preemption between that read and the request (it is not the RT thread), so it is printed.
+  EXPECT_LE(latency[latency.size() / 2], 2u) << "median request-to-commit";
+  EXPECT_LE(latency[latency.size() * 99 / 100], 2u) << "p99 request-to-commit";
   std::printf("%d swaps in %llu cycles (%.1f s): request-to-commit latency [cycles] min %llu, median %llu, p99 %llu, max %llu; "
               "cycle time p99.9 %.1f us during the storm vs %.1f us steady (max %.1f vs %.1f); overruns %llu during vs %llu in 3 s steady; "
               "RT thread: %llu mallocs, %llu frees, %llu mutex locks (+%llu inside iceoryx)\n",
