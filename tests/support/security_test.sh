@@ -4,7 +4,9 @@
 #   any authenticated participant reads telemetry; an operator sets references and parameters;
 #   a supervisor swaps controllers and resets; everyone may stop;
 #   an unauthenticated participant, an identity from a rogue CA and a monitor-role identity
-#   cannot command the rig.
+#   cannot command the rig, and a monitor without identity receives nothing;
+#   on the wire (tshark on lo) the traffic carries protected submessages and no State value in
+#   clear, while the same capture of a rig without DDS Security shows that value (the control).
 # Usage: security_test.sh BUILD_DIR SOURCE_DIR
 set -uo pipefail
 build=$1
@@ -23,6 +25,24 @@ check() {  # expected-rc description command...
   local rc=$?
   if [ "$rc" -eq "$want" ]; then echo "ok   $what (exit $rc)"; else echo "FAIL $what: exit $rc, expected $want"; cat "$work/last.out" "$work/last.err"; failures=$((failures + 1)); fi
 }
+
+# capture_start PORT_LO PORT_HI / capture_stop: UDP on lo for one DDS domain's ports, with tshark.
+capture_start() {
+  tshark -q -i lo -f "udp portrange $1-$2" -w "$work/wire$3.pcapng" > "$work/tshark$3.out" 2> "$work/tshark$3.err" &
+  tshark_pid=$!
+  for _ in $(seq 100); do grep -q "Capturing on" "$work/tshark$3.err" 2>/dev/null && break; sleep 0.1; done
+  grep -q "Capturing on" "$work/tshark$3.err" || { echo "FAIL: tshark did not start capturing"; cat "$work/tshark$3.err"; exit 1; }
+}
+capture_stop() { sleep 0.3; kill -INT "$tshark_pid"; wait "$tshark_pid" 2>/dev/null; }
+# in_clear FILE VALUE: does the capture hold VALUE's 8 bytes (a double, either byte order)?
+in_clear() { python3 -c '
+import struct, sys
+data = open(sys.argv[1], "rb").read()
+v = float(sys.argv[2])
+sys.exit(0 if struct.pack("<d", v) in data or struct.pack(">d", v) in data else 1)' "$1" "$2"; }
+# DDS domain d's ports (RTPS default mapping: 7400 + 250 d, and the unicast offsets above it).
+ports() { echo $((7400 + 250 * $1)) $((7400 + 250 * $1 + 249)); }
+marker=0.2718281828459045   # a reference value to look for on the wire
 
 lab=$work/lab
 rogue=$work/rogue
@@ -76,6 +96,27 @@ R status --json --identity "$lab/mon" > "$work/status.json" 2>/dev/null
 grep -q '"controller":"pid_b"' "$work/status.json" || { echo "FAIL: controller changed by a refused identity"; cat "$work/status.json"; failures=$((failures + 1)); }
 R monitor --count 1 --json --identity "$lab/mon" > "$work/state.json" 2>/dev/null
 grep -q '"r":\[0.20000000000000001,0.29999999999999999\]' "$work/state.json" || { echo "FAIL: reference changed by a refused identity"; cat "$work/state.json"; failures=$((failures + 1)); }
+echo "-- encryption on the wire: protected submessages, no State value in clear"
+capture_start $(ports $domain) ""
+check 0 "operator: set reference to the marker $marker" R set reference $marker,0.3 --identity "$lab/op"
+check 0 "a monitor reads State with the marker" R monitor --count 20 --json --identity "$lab/mon"
+grep -q "\"r\":\[${marker:0:12}" "$work/last.out" || { echo "FAIL: the monitor did not see the marker"; head -2 "$work/last.out"; failures=$((failures + 1)); }
+capture_stop
+rtps=$(tshark -r "$work/wire.pcapng" -Y rtps 2>/dev/null | wc -l)
+protected=$(tshark -r "$work/wire.pcapng" -Y 'rtps.sm.id == 0x31 || rtps.sm.id == 0x33' 2>/dev/null | wc -l)
+# DATA submessages outside any protection, by writer: only builtin writers (entity kind 0xc2/0xc3:
+# participant discovery, the authentication handshake, plain liveliness), never a user writer.
+plain_writers=$(tshark -r "$work/wire.pcapng" -Y 'rtps.sm.id == 0x15 && !(rtps.sm.id == 0x31 || rtps.sm.id == 0x33)' -T fields -e rtps.sm.wrEntityId 2>/dev/null |
+  tr ',' '\n' | sed '/^$/d' | sort | uniq -c | awk '{printf "%s %s ", $2, $1}')
+echo "   captured $rtps RTPS packets: $protected with SEC_PREFIX/SRTPS_PREFIX submessages; unprotected DATA by writer: $plain_writers"
+[ "$protected" -gt 0 ] || { echo "FAIL: no protected submessage on the wire"; failures=$((failures + 1)); }
+for w in $plain_writers; do
+  case "$w" in 0x*) case "$w" in *c2 | *c3) ;; *) echo "FAIL: unprotected DATA from user writer $w"; failures=$((failures + 1)) ;; esac ;; esac
+done
+if in_clear "$work/wire.pcapng" $marker; then echo "FAIL: the marker's bytes are on the wire in clear"; failures=$((failures + 1)); else echo "ok   the marker's bytes are not on the wire"; fi
+R set reference 0.2,0.3 --identity "$lab/op" > /dev/null 2>&1
+check 2 "no identity: a monitor receives no State" R monitor --count 1 --json
+[ ! -s "$work/last.out" ] || { echo "FAIL: a monitor without identity printed State"; failures=$((failures + 1)); }
 echo "-- who changed what at which cycle (the daemon's event log)"
 grep -E "(reference|params|swap|reset)( [a-z0-9_-]+)? from " "$work/daemon.err" | sed 's/^/   /' | head -6
 echo "-- everyone may stop"
@@ -93,6 +134,12 @@ start_rig "$config2" 2
 daemon2=$daemon
 R2() { "$bin/rotorlab" "$@" -c "$config2" --timeout 4; }
 check 0 "fallback: Status over DDS" R2 status
+# The positive control of the wire check: without DDS Security the marker is in clear.
+capture_start $(ports $((domain + 1))) 2
+check 0 "fallback: set reference to the marker on the socket" R2 set reference $marker,0.3 --socket "$work/cmd.sock"
+check 0 "fallback: a monitor reads State" R2 monitor --count 20 --json
+capture_stop
+if in_clear "$work/wire2.pcapng" $marker; then echo "ok   without DDS Security the marker's bytes are on the wire (the check sees them)"; else echo "FAIL: the positive control: the marker is not in the plain capture"; failures=$((failures + 1)); fi
 check 2 "fallback: no command over DDS" R2 swap pid_b
 check 0 "fallback: swap on the local socket" R2 swap pid_b --socket "$work/cmd.sock"
 check 4 "fallback: a path as a controller name on the socket is refused" R2 swap ../../tmp/evil --socket "$work/cmd.sock"
