@@ -11,7 +11,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
-option(ROTORLAB_WERROR "Treat warnings as errors" ON)
+# Off in a plain build (a newer compiler's new warning must not break a user's build); `make` turns it
+# on, so make demo, make test and CI treat warnings as errors.
+option(ROTORLAB_WERROR "Treat warnings as errors" OFF)
 option(ROTORLAB_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ROTORLAB_TSAN "Build with ThreadSanitizer" OFF)
 option(ROTORLAB_BUILD_TESTS "Build the test suite" ON)

@@ -62,7 +62,8 @@ void DrawChart(const std::deque<Trace>& trace, double window_s, const std::vecto
   char axis[256];
   std::snprintf(axis, sizeof axis, "         %-8.1f s%*s%8.1f s\n", t_end - window_s, kCols - 20, "", t_end);
   out += axis;
-  auto name = [&](size_t i) { return i < names.size() ? names[i] : "y" + std::to_string(i); };
+  // append, not "y" + std::to_string(i): GCC 12 at -O3 warns about that operator+ (-Wrestrict, bug 105329).
+  auto name = [&](size_t i) { return i < names.size() ? names[i] : std::string("y").append(std::to_string(i)); };
   out += "         a = " + name(0) + ", e = " + name(1) + ", '.' / ':' = their references\n";
 }
 

@@ -94,7 +94,7 @@ Eigen::VectorXd Vector(const std::vector<double>& values, size_t expected, const
   if (values.empty()) return Eigen::VectorXd::Zero(static_cast<Eigen::Index>(expected));
   if (values.size() != expected) {
     std::string list;
-    for (auto n : names) list += (list.empty() ? "" : ",") + std::string(n);
+    for (auto n : names) list.append(list.empty() ? "" : ",").append(n);  // not "," + string: GCC 12 -O3 -Wrestrict (bug 105329)
     throw std::invalid_argument(std::string(option) + " expects " + std::to_string(expected) + " values (" + list + "), got " +
                                 std::to_string(values.size()));
   }
