@@ -33,14 +33,20 @@ rotorlab_integration_test(integration_plant_cli NO_ROUDI SOURCES integration/pla
 # Proof of RT safety: the executive in-process under the malloc/mutex guard, once per timing mode
 # (one iceoryx runtime per process).
 add_executable(rt_safety_tests rt_safety/rt_safety_test.cpp support/malloc_guard.cpp)
-target_link_libraries(rt_safety_tests PRIVATE rotorlab_testing rotorlab::daemon rotorlab::config GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(rt_safety_tests PRIVATE rotorlab_testing rotorlab::daemon rotorlab::config rotorlab::plants GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(rt_safety_tests PRIVATE ROTORLAB_BIN_DIR="${CMAKE_BINARY_DIR}/bin" ROTORLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rotorlab_target_defaults(rt_safety_tests)
 set_target_properties(rt_safety_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-add_dependencies(rt_safety_tests rotorlab-sim rotorlab_plugin_trms_pid)
+add_dependencies(rt_safety_tests rotorlab-sim rotorlab_plugin_trms_pid rotorlab_plugin_pid_c rotorlab_plugin_lqg rotorlab_plugin_flc_t1 rotorlab_plugin_flc_it2
+                 rotorlab_plugin_lmn_hinf rotorlab_plugin_quad_pid)
 foreach(mode Timer Lockstep)
   add_test(NAME rt_safety_${mode} COMMAND rt_safety_tests --gtest_filter=MallocGuard.*:RtSafety.${mode}*)
   set_tests_properties(rt_safety_${mode} PROPERTIES FIXTURES_REQUIRED roudi LABELS "integration;rt_safety" TIMEOUT 120)
+endforeach()
+# Every other shipped controller under the same guard, in lockstep on its own deployment.
+foreach(controller PidC Lqg FlcT1 FlcIt2 LmnHinf QuadPid)
+  add_test(NAME rt_safety_shipped_${controller} COMMAND rt_safety_tests --gtest_filter=RtSafetyShipped.${controller})
+  set_tests_properties(rt_safety_shipped_${controller} PROPERTIES FIXTURES_REQUIRED roudi LABELS "integration;rt_safety" TIMEOUT 120)
 endforeach()
 rotorlab_integration_test(integration_rt_setup SOURCES integration/rt_setup_test.cpp)
 rotorlab_integration_test(integration_timing_modes SOURCES integration/timing_modes_test.cpp DEPS rotorlab::ipc)

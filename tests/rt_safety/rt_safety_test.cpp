@@ -1,10 +1,21 @@
 // Proof of RT safety (issue 4, design.md §5): rotorlabd's executive runs in this process with the
 // real trms_pid plugin against a real rotorlab-sim over the fixture's RouDi, and the malloc guard
-// counts heap allocations, frees and mutex locks on the RT thread (by its name) over >= 10 000
-// cycles after a 1 000-cycle warm-up. Each must be zero. Run once per timing mode (one iceoryx
+// counts heap allocations, frees, mutex locks, rwlocks, semaphore calls, condition waits and page
+// faults on the RT thread (by its name) over >= 10 000 cycles after a 1 000-cycle warm-up. Each
+// must be zero (iceoryx's own publish/take locks are counted apart, and bounded). Run once per timing mode (one iceoryx
 // runtime per process: ctest runs this binary once with each filter).
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <semaphore.h>
+#include <sys/mman.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <ctime>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include <chrono>
 #include <cstdlib>
@@ -15,7 +26,9 @@
 #include "child_process.hpp"
 #include "malloc_guard.hpp"
 #include "rotorlab/config/deployment.hpp"
+#include "rotorlab/config/scenario.hpp"
 #include "rotorlab/daemon/executive.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 using rotorlab::testing::ChildProcess;
 
@@ -31,16 +44,38 @@ void WaitForCycle(const rotorlab::daemon::Executive& e, uint64_t cycle, double t
   while (e.stats().cycle.load() < cycle && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
-void RunGuarded(const std::string& base_config, const std::string& tag, int domain, double duration_s) {
+// A shipped deployment's controller in lockstep, as the experiment runner derives it (its own rig
+// name): the deployment file RunGuarded runs.
+std::string ShippedInLockstep(const std::string& dir, const std::string& base_config, const std::string& controller, const std::string& rig) {
+  const std::string config_path = std::string(ROTORLAB_SOURCE_DIR) + "/config/" + base_config;
+  const auto base = rotorlab::config::LoadDeployment(config_path);
+  const double seconds = static_cast<double>(kWarmup + kMeasured + 2000) / base.executive.rate_hz;
+  const std::string text = "[experiment]\nconfig = \"" + config_path + "\"\ncontroller = \"" + controller + "\"\nduration_s = " + std::to_string(seconds) + "\n";
+  const auto scenario = rotorlab::config::ParseScenario(text, dir + "/scenario.toml");
+  const auto plant = rotorlab::plants::MakeDeploymentPlant(base);
+  const std::vector<std::string_view> outputs(plant->output_names().begin(), plant->output_names().end());
+  const std::string path = dir + "/rig.toml";
+  std::ofstream(path) << rotorlab::config::ExperimentDeployment(scenario, outputs, rig);
+  return path;
+}
+
+// base_config: a file of config/; with `controller`, that controller of it in lockstep
+// (ShippedInLockstep), else the file itself.
+void RunGuarded(const std::string& base_config, const std::string& tag, int domain, double duration_s, const std::string& controller = "") {
   const std::string dir = rotorlab::testing::MakeScratchDir("rt-safety-" + tag);
   const std::string rig = "it-rtsafe-" + tag + "-" + std::to_string(getpid());
-  const auto source = std::string(ROTORLAB_SOURCE_DIR) + "/config/" + base_config;
-  const std::string rig_line = base_config == "trms-sim.toml" ? "name = \"trms\"" : "name = \"trms-lockstep\"";
-  const std::string config = rotorlab::testing::WriteVariant(source, dir + "/rig.toml",
-                                                             {{rig_line, "name = \"" + rig + "\""}, {"domain = 0", "domain = " + std::to_string(domain)}});
+  std::string config;
+  if (controller.empty()) {
+    const auto source = std::string(ROTORLAB_SOURCE_DIR) + "/config/" + base_config;
+    const std::string rig_line = base_config == "trms-sim.toml" ? "name = \"trms\"" : "name = \"trms-lockstep\"";
+    config = rotorlab::testing::WriteVariant(source, dir + "/rig.toml", {{rig_line, "name = \"" + rig + "\""}, {"domain = 0", "domain = " + std::to_string(domain)}});
+  } else {
+    config = ShippedInLockstep(dir, base_config, controller, rig);
+  }
   rotorlab::daemon::ExecutiveOptions options;
   options.plugin_dir = std::string(ROTORLAB_BIN_DIR) + "/../lib/rotorlab/plugins";
   options.duration_s = duration_s;
+  options.dds_domain = domain;
   auto executive = std::make_unique<rotorlab::daemon::Executive>(rotorlab::config::LoadDeployment(config), options);
   ChildProcess sim({kBin + "/rotorlab-sim", "--config", config}, dir + "/sim.out", dir + "/sim.err");
   int exit_code = -1;
@@ -48,6 +83,9 @@ void RunGuarded(const std::string& base_config, const std::string& tag, int doma
 
   WaitForCycle(*executive, kWarmup, 30.0);
   ASSERT_GE(executive->stats().cycle.load(), kWarmup) << sim.Stderr();
+  if (!controller.empty()) {
+    ASSERT_EQ(executive->active_controller(), controller);
+  }
   const uint64_t samples_before = executive->stats().sensor_samples.load();
   const uint64_t stale_before = executive->stats().stale_cycles.load();
   rotorlab::testing::ArmMallocGuard(rotorlab::daemon::Executive::kRtThreadName);
@@ -65,14 +103,20 @@ void RunGuarded(const std::string& base_config, const std::string& tag, int doma
   // iceoryx 2.0.3 locks its port mutex inside publish and take (design.md §5 permits those calls):
   // one publish and two takes per cycle. Bounded, so that nothing creeps in behind it.
   rotorlab::testing::ExpectNoAllocationsOrLocks(counts, "the RT thread");
+  // Memory locked and prefaulted at start: after the warm-up the RT thread takes no page fault.
+  rotorlab::testing::ExpectNoPageFaults(counts, "the RT thread");
   if (rotorlab::testing::MallocGuardActive()) {
     EXPECT_LE(counts.iceoryx_mutex_locks, 3 * measured + 3);
   }
-  std::printf("%s: %llu cycles guarded (%llu with fresh samples, %llu stale): %llu mallocs, %llu frees, %llu mutex locks; "
-              "%llu inside iceoryx publish/take (%.2f per cycle)\n",
+  std::printf("%s: %llu cycles guarded (%llu with fresh samples, %llu stale): %llu mallocs, %llu frees, %llu mutex locks, %llu rwlocks, "
+              "%llu semaphore calls, %llu condition waits, %llu minor and %llu major page faults; %llu mutex locks and %llu semaphore calls "
+              "inside iceoryx publish/take (%.2f locks per cycle)\n",
               tag.c_str(), static_cast<unsigned long long>(measured), static_cast<unsigned long long>(controlled),
               static_cast<unsigned long long>(stale), static_cast<unsigned long long>(counts.mallocs), static_cast<unsigned long long>(counts.frees),
-              static_cast<unsigned long long>(counts.mutex_locks), static_cast<unsigned long long>(counts.iceoryx_mutex_locks),
+              static_cast<unsigned long long>(counts.mutex_locks), static_cast<unsigned long long>(counts.rwlocks),
+              static_cast<unsigned long long>(counts.semaphore_ops), static_cast<unsigned long long>(counts.condition_waits),
+              static_cast<unsigned long long>(counts.minor_faults), static_cast<unsigned long long>(counts.major_faults),
+              static_cast<unsigned long long>(counts.iceoryx_mutex_locks), static_cast<unsigned long long>(counts.iceoryx_semaphore_ops),
               static_cast<double>(counts.iceoryx_mutex_locks) / static_cast<double>(measured));
   sim.Signal(SIGTERM);
   (void)sim.WaitFor(5.0);
@@ -80,29 +124,87 @@ void RunGuarded(const std::string& base_config, const std::string& tag, int doma
 
 }  // namespace
 
-// The guard itself must see what it is there to see, or its zeros mean nothing.
-TEST(MallocGuard, CountsAllocationsAndLocksOnTheNamedThread) {
+// The guard itself must see what it is there to see, or its zeros mean nothing: a probe thread
+// allocates, frees, locks a mutex and an rwlock, posts and waits on a semaphore, waits on a
+// condition variable and touches fresh pages, and every counter sees it; another thread's
+// allocations are not counted.
+TEST(MallocGuard, EveryCounterSeesTheNamedThread) {
   if (!rotorlab::testing::MallocGuardActive()) GTEST_SKIP() << "AddressSanitizer build: the guard does not interpose malloc";
-  rotorlab::testing::ArmMallocGuard("guard-probe");
+  constexpr size_t kPages = 16;
+  std::atomic<int> phase{0};  // 0 named, 1 armed: go, 2 done, 3 disarmed: exit
   std::mutex m;
-  std::thread other([] { delete new int(1); });  // another thread: not counted
-  other.join();
-  std::thread probe([&m] {
+  std::thread probe([&] {
     pthread_setname_np(pthread_self(), "guard-probe");
+    phase.store(0);
+    while (phase.load() != 1) std::this_thread::yield();
     g_sink = std::malloc(64);  // through a volatile global: the pair cannot be elided
     std::free(g_sink);
     g_double_sink = new double(2.0);
     delete g_double_sink;
-    std::lock_guard<std::mutex> lock(m);
+    { std::lock_guard<std::mutex> lock(m); }
+    pthread_rwlock_t rw = PTHREAD_RWLOCK_INITIALIZER;
+    pthread_rwlock_rdlock(&rw);
+    pthread_rwlock_unlock(&rw);
+    sem_t sem;
+    sem_init(&sem, 0, 0);
+    sem_post(&sem);
+    sem_wait(&sem);
+    sem_destroy(&sem);
+    pthread_mutex_t cm = PTHREAD_MUTEX_INITIALIZER;
+    pthread_cond_t cv = PTHREAD_COND_INITIALIZER;
+    timespec past{};
+    clock_gettime(CLOCK_REALTIME, &past);
+    pthread_mutex_lock(&cm);
+    (void)pthread_cond_timedwait(&cv, &cm, &past);  // times out at once
+    pthread_mutex_unlock(&cm);
+    const long page = sysconf(_SC_PAGESIZE);
+    auto* fresh = static_cast<volatile char*>(mmap(nullptr, kPages * static_cast<size_t>(page), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0));
+    for (size_t i = 0; i < kPages; ++i) fresh[i * static_cast<size_t>(page)] = 1;  // a fault per page
+    munmap(const_cast<char*>(fresh), kPages * static_cast<size_t>(page));
+    phase.store(2);
+    while (phase.load() != 3) std::this_thread::yield();
   });
-  probe.join();
+  while (true) {  // until the probe has its name
+    char name[16] = {};
+    pthread_getname_np(probe.native_handle(), name, sizeof name);
+    if (std::string(name) == "guard-probe") break;
+    std::this_thread::yield();
+  }
+  rotorlab::testing::ArmMallocGuard("guard-probe");
+  std::thread other([] { delete new int(1); });  // another thread: not counted
+  other.join();
+  phase.store(1);
+  while (phase.load() != 2) std::this_thread::yield();
   const auto counts = rotorlab::testing::DisarmMallocGuard();
+  phase.store(3);
+  probe.join();
   EXPECT_EQ(counts.mallocs, 2u);
-  EXPECT_GE(counts.frees, 2u);  // and what the thread's exit frees
-  EXPECT_GE(counts.mutex_locks, 1u);
+  EXPECT_GE(counts.frees, 2u);
+  EXPECT_GE(counts.mutex_locks, 2u);  // the std::mutex and the condition's mutex
   EXPECT_EQ(counts.iceoryx_mutex_locks, 0u);
+  EXPECT_EQ(counts.rwlocks, 1u);
+  EXPECT_EQ(counts.semaphore_ops, 2u);
+  EXPECT_EQ(counts.iceoryx_semaphore_ops, 0u);
+  EXPECT_EQ(counts.condition_waits, 1u);
+  ASSERT_TRUE(counts.faults_known);
+  EXPECT_GE(counts.minor_faults, kPages);
+  std::printf("positive control: %llu mallocs, %llu frees, %llu mutex locks, %llu rwlocks, %llu semaphore calls, %llu condition waits, "
+              "%llu minor and %llu major page faults\n",
+              static_cast<unsigned long long>(counts.mallocs), static_cast<unsigned long long>(counts.frees),
+              static_cast<unsigned long long>(counts.mutex_locks), static_cast<unsigned long long>(counts.rwlocks),
+              static_cast<unsigned long long>(counts.semaphore_ops), static_cast<unsigned long long>(counts.condition_waits),
+              static_cast<unsigned long long>(counts.minor_faults), static_cast<unsigned long long>(counts.major_faults));
 }
 
 TEST(RtSafety, TimerModeNoAllocationNoLock) { RunGuarded("trms-sim.toml", "timer", 44, 14.0); }
 
 TEST(RtSafety, LockstepModeNoAllocationNoLock) { RunGuarded("trms-lockstep.toml", "lockstep", 45, 3.0); }
+
+// Every shipped controller's update on the stack under the same guard (each in its own process:
+// one iceoryx runtime per process; ctest runs one filter each).
+TEST(RtSafetyShipped, PidC) { RunGuarded("trms-sim.toml", "pid-c", 47, 8.0, "pid_c"); }
+TEST(RtSafetyShipped, Lqg) { RunGuarded("trms-lqg.toml", "lqg", 47, 8.0, "lqg"); }
+TEST(RtSafetyShipped, FlcT1) { RunGuarded("trms-t1.toml", "flc-t1", 47, 8.0, "flc_t1"); }
+TEST(RtSafetyShipped, FlcIt2) { RunGuarded("trms-it2.toml", "flc-it2", 47, 8.0, "flc_it2"); }
+TEST(RtSafetyShipped, LmnHinf) { RunGuarded("ce150-lmn.toml", "lmn-hinf", 47, 8.0, "lmn_hinf"); }
+TEST(RtSafetyShipped, QuadPid) { RunGuarded("quad-pid.toml", "quad-pid", 47, 8.0, "pid"); }  // the quad_pid plugin
