@@ -71,6 +71,13 @@ thread_local bool t_in_hook = false;
   return t_is_target;
 }
 
+// Count a call made on the target thread; in `*iceoryx` instead when its caller is inside the
+// iceoryx libraries (their publish and take may lock and notify; design.md §5 permits those).
+void Count(std::atomic<uint64_t>& counter, std::atomic<uint64_t>* iceoryx = nullptr, const void* caller = nullptr) noexcept {
+  if (!OnTarget()) return;
+  (iceoryx != nullptr && FromIceoryx(caller) ? *iceoryx : counter).fetch_add(1, std::memory_order_relaxed);
+}
+
 using MutexFn = int (*)(pthread_mutex_t*);
 MutexFn RealLock() noexcept {
   static MutexFn fn = reinterpret_cast<MutexFn>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
@@ -229,61 +236,25 @@ int posix_memalign(void** out, size_t alignment, size_t n) {
   return *out != nullptr ? 0 : 12;  // ENOMEM
 }
 int pthread_mutex_lock(pthread_mutex_t* m) {
-  if (OnTarget()) (FromIceoryx(__builtin_return_address(0)) ? g_iceoryx_locks : g_locks).fetch_add(1, std::memory_order_relaxed);
+  Count(g_locks, &g_iceoryx_locks, __builtin_return_address(0));
   return RealLock()(m);
 }
 int pthread_mutex_trylock(pthread_mutex_t* m) {
-  if (OnTarget()) (FromIceoryx(__builtin_return_address(0)) ? g_iceoryx_locks : g_locks).fetch_add(1, std::memory_order_relaxed);
+  Count(g_locks, &g_iceoryx_locks, __builtin_return_address(0));
   return RealTryLock()(m);
 }
-int pthread_rwlock_rdlock(pthread_rwlock_t* l) {
-  if (OnTarget()) g_rwlocks.fetch_add(1, std::memory_order_relaxed);
-  return RealRdLock()(l);
-}
-int pthread_rwlock_wrlock(pthread_rwlock_t* l) {
-  if (OnTarget()) g_rwlocks.fetch_add(1, std::memory_order_relaxed);
-  return RealWrLock()(l);
-}
-int pthread_rwlock_tryrdlock(pthread_rwlock_t* l) {
-  if (OnTarget()) g_rwlocks.fetch_add(1, std::memory_order_relaxed);
-  return RealTryRdLock()(l);
-}
-int pthread_rwlock_trywrlock(pthread_rwlock_t* l) {
-  if (OnTarget()) g_rwlocks.fetch_add(1, std::memory_order_relaxed);
-  return RealTryWrLock()(l);
-}
-int pthread_rwlock_timedrdlock(pthread_rwlock_t* l, const timespec* t) {
-  if (OnTarget()) g_rwlocks.fetch_add(1, std::memory_order_relaxed);
-  return RealTimedRdLock()(l, t);
-}
-int pthread_rwlock_timedwrlock(pthread_rwlock_t* l, const timespec* t) {
-  if (OnTarget()) g_rwlocks.fetch_add(1, std::memory_order_relaxed);
-  return RealTimedWrLock()(l, t);
-}
-int sem_wait(sem_t* s) {
-  if (OnTarget()) (FromIceoryx(__builtin_return_address(0)) ? g_iceoryx_sems : g_sems).fetch_add(1, std::memory_order_relaxed);
-  return RealSemWait()(s);
-}
-int sem_trywait(sem_t* s) {
-  if (OnTarget()) (FromIceoryx(__builtin_return_address(0)) ? g_iceoryx_sems : g_sems).fetch_add(1, std::memory_order_relaxed);
-  return RealSemTryWait()(s);
-}
-int sem_timedwait(sem_t* s, const timespec* t) {
-  if (OnTarget()) (FromIceoryx(__builtin_return_address(0)) ? g_iceoryx_sems : g_sems).fetch_add(1, std::memory_order_relaxed);
-  return RealSemTimedWait()(s, t);
-}
-int sem_post(sem_t* s) {
-  if (OnTarget()) (FromIceoryx(__builtin_return_address(0)) ? g_iceoryx_sems : g_sems).fetch_add(1, std::memory_order_relaxed);
-  return RealSemPost()(s);
-}
-int pthread_cond_wait(pthread_cond_t* c, pthread_mutex_t* m) {
-  if (OnTarget()) g_cond_waits.fetch_add(1, std::memory_order_relaxed);
-  return RealCondWait()(c, m);
-}
-int pthread_cond_timedwait(pthread_cond_t* c, pthread_mutex_t* m, const timespec* t) {
-  if (OnTarget()) g_cond_waits.fetch_add(1, std::memory_order_relaxed);
-  return RealCondTimedWait()(c, m, t);
-}
+int pthread_rwlock_rdlock(pthread_rwlock_t* l) { return Count(g_rwlocks), RealRdLock()(l); }
+int pthread_rwlock_wrlock(pthread_rwlock_t* l) { return Count(g_rwlocks), RealWrLock()(l); }
+int pthread_rwlock_tryrdlock(pthread_rwlock_t* l) { return Count(g_rwlocks), RealTryRdLock()(l); }
+int pthread_rwlock_trywrlock(pthread_rwlock_t* l) { return Count(g_rwlocks), RealTryWrLock()(l); }
+int pthread_rwlock_timedrdlock(pthread_rwlock_t* l, const timespec* t) { return Count(g_rwlocks), RealTimedRdLock()(l, t); }
+int pthread_rwlock_timedwrlock(pthread_rwlock_t* l, const timespec* t) { return Count(g_rwlocks), RealTimedWrLock()(l, t); }
+int sem_wait(sem_t* s) { return Count(g_sems, &g_iceoryx_sems, __builtin_return_address(0)), RealSemWait()(s); }
+int sem_trywait(sem_t* s) { return Count(g_sems, &g_iceoryx_sems, __builtin_return_address(0)), RealSemTryWait()(s); }
+int sem_timedwait(sem_t* s, const timespec* t) { return Count(g_sems, &g_iceoryx_sems, __builtin_return_address(0)), RealSemTimedWait()(s, t); }
+int sem_post(sem_t* s) { return Count(g_sems, &g_iceoryx_sems, __builtin_return_address(0)), RealSemPost()(s); }
+int pthread_cond_wait(pthread_cond_t* c, pthread_mutex_t* m) { return Count(g_cond_waits), RealCondWait()(c, m); }
+int pthread_cond_timedwait(pthread_cond_t* c, pthread_mutex_t* m, const timespec* t) { return Count(g_cond_waits), RealCondTimedWait()(c, m, t); }
 
 }  // extern "C"
 #endif  // __SANITIZE_ADDRESS__
