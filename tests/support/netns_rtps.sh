@@ -76,12 +76,14 @@ grep -q "\"rig\":\"$rig\"" "$work/monitor.out" || fail "State of another rig"
 sleep 0.5
 kill -INT "${pids[0]}"; wait "${pids[0]}" 2>/dev/null || true
 
-rtps_packets=$(tshark -r "$work/wire.pcapng" -Y rtps 2>/dev/null | wc -l)
-all_packets=$(tshark -r "$work/wire.pcapng" 2>/dev/null | wc -l)
+# RTPS's heuristic dissector first: by port alone, some of a domain's unicast ports belong to other
+# protocols in Wireshark's table (seen: 132 of 175 packets decoded as PROFINET IO).
+rtps_packets=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y rtps 2>/dev/null | wc -l)
+all_packets=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE 2>/dev/null | wc -l)
 # SEDP (the built-in publications writer, 0x3c2) announcing the daemon's State writer, and DATA of
 # user writers from the rig's address, which tshark attributes to their topics from that discovery.
-announced=$(tshark -r "$work/wire.pcapng" -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId == 0x000003c2 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
-state_data=$(tshark -r "$work/wire.pcapng" -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId.entityKind == 0x02 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
+announced=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId == 0x000003c2 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
+state_data=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId.entityKind == 0x02 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
 echo "[ figure ] monitor in $ns_lab received $received State samples from rotorlabd in $ns_rig"
 echo "[ figure ] captured $all_packets UDP packets on $if_lab, $rtps_packets decoded as RTPS; $announced SEDP announcements of rotorlab_State; $state_data DATA packets of rotorlab_State from the rig"
 [ "$all_packets" -gt 0 ] && [ "$rtps_packets" -eq "$all_packets" ] || fail "not every UDP packet on the veth decodes as RTPS"

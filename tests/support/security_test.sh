@@ -102,11 +102,13 @@ check 0 "operator: set reference to the marker $marker" R set reference $marker,
 check 0 "a monitor reads State with the marker" R monitor --count 20 --json --identity "$lab/mon"
 grep -q "\"r\":\[${marker:0:12}" "$work/last.out" || { echo "FAIL: the monitor did not see the marker"; head -2 "$work/last.out"; failures=$((failures + 1)); }
 capture_stop
-rtps=$(tshark -r "$work/wire.pcapng" -Y rtps 2>/dev/null | wc -l)
-protected=$(tshark -r "$work/wire.pcapng" -Y 'rtps.sm.id == 0x31 || rtps.sm.id == 0x33' 2>/dev/null | wc -l)
+# RTPS's heuristic dissector first: by port alone, some of a domain's unicast ports belong to other
+# protocols in Wireshark's table (seen: 132 of 175 packets decoded as PROFINET IO).
+rtps=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y rtps 2>/dev/null | wc -l)
+protected=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y 'rtps.sm.id == 0x31 || rtps.sm.id == 0x33' 2>/dev/null | wc -l)
 # DATA submessages outside any protection, by writer: only builtin writers (entity kind 0xc2/0xc3:
 # participant discovery, the authentication handshake, plain liveliness), never a user writer.
-plain_writers=$(tshark -r "$work/wire.pcapng" -Y 'rtps.sm.id == 0x15 && !(rtps.sm.id == 0x31 || rtps.sm.id == 0x33)' -T fields -e rtps.sm.wrEntityId 2>/dev/null |
+plain_writers=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y 'rtps.sm.id == 0x15 && !(rtps.sm.id == 0x31 || rtps.sm.id == 0x33)' -T fields -e rtps.sm.wrEntityId 2>/dev/null |
   tr ',' '\n' | sed '/^$/d' | sort | uniq -c | awk '{printf "%s %s ", $2, $1}')
 echo "   captured $rtps RTPS packets: $protected with SEC_PREFIX/SRTPS_PREFIX submessages; unprotected DATA by writer: $plain_writers"
 [ "$protected" -gt 0 ] || { echo "FAIL: no protected submessage on the wire"; failures=$((failures + 1)); }
