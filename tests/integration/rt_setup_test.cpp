@@ -75,11 +75,7 @@ TEST(RtSetup, LabDeploymentGetsFifoAndLockedMemoryFromTheKernel) {
   ChildProcess daemon({kBin + "/rotorlabd", "--config", config}, dir + "/granted.out", dir + "/granted.err");
   const auto [rc, out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "status", "-c", config, "--json", "--timeout", "15"}, dir + "/status", 30.0);
   ASSERT_EQ(rc, 0) << daemon.Stderr();
-  auto read = [](const std::string& path) {
-    std::ostringstream text;
-    text << std::ifstream(path).rdbuf();
-    return text.str();
-  };
+  const auto read = &ChildProcess::ReadFile;
   const std::string proc = "/proc/" + std::to_string(daemon.pid());
   std::string rt_task;
   for (const auto& task : std::filesystem::directory_iterator(proc + "/task")) {

@@ -172,6 +172,9 @@ boot() {
 unit_pid() { inside systemctl show -p MainPID --value "$1"; }
 unit_prop() { inside systemctl show -p "$2" --value "$1"; }
 status() { inside rotorlab status -c "/etc/rotorlab/$1.toml" --json --timeout 10; }
+timing_reset() { inside rotorlab timing reset -c "/etc/rotorlab/$1.toml" --timeout 10 > /dev/null; }
+# timing_window RIG SECONDS: the rig's Status SECONDS after a timing reset.
+timing_window() { timing_reset "$1" && sleep "$2" && status "$1"; }
 # wait_until SECONDS CMD...: poll CMD every 0.1 s until it succeeds.
 wait_until() {
   local limit=$1
@@ -355,17 +358,12 @@ echo "SIGSTOP rotorlabd (WatchdogSec $watchdog_usec): killed by the watchdog and
 # systemctl reload: parameters from the edited file, live, in the same process, with every cycle
 # run on a fresh sample by the controller (stale 0, no rollback, no fault). Timer boundaries that
 # the VM made the RT thread miss are printed for the reload's 3 s and for 3 s without one.
-window() {  # window SECONDS: the Status after a timing reset and SECONDS
-  inside rotorlab timing reset -c /etc/rotorlab/trms-sim.toml --timeout 10 > /dev/null
-  sleep "$1"
-  status trms-sim
-}
-quiet=$(window 3)
+quiet=$(timing_window trms-sim 3)
 pid_before_reload=$(unit_pid rotorlabd@trms-sim.service)
 inside sed -i 's/^kp_el = 1.0$/kp_el = 1.2/' /etc/rotorlab/trms-sim.toml
 before=$(status trms-sim)
 version_before=$(json param_version <<< "$before")
-inside rotorlab timing reset -c /etc/rotorlab/trms-sim.toml --timeout 10 > /dev/null
+timing_reset trms-sim
 t=$(now)
 inside systemctl reload rotorlabd@trms-sim.service
 reloaded() { [ "$(status trms-sim | json param_version)" -gt "$version_before" ]; }
@@ -430,14 +428,9 @@ inside systemctl stop rotorlab-web-test.service
 
 # kill -9 of the TRMS daemon does not disturb the CE-150: its wake latency p99.9 over 5 s
 # during the crash and restart against 5 s before, and its safety, cycles and samples.
-timing_window() {  # timing_window RIG SECONDS: reset, wait, Status
-  inside rotorlab timing reset -c "/etc/rotorlab/$1.toml" --timeout 10 > /dev/null
-  sleep "$2"
-  status "$1"
-}
 quiet=$(timing_window ce150-lmn 5)
 old=$(unit_pid rotorlabd@trms-sim.service)
-inside rotorlab timing reset -c /etc/rotorlab/ce150-lmn.toml --timeout 10 > /dev/null
+timing_reset ce150-lmn
 faults_before=$(json faults <<< "$quiet")
 t=$(now)
 inside systemctl kill -s KILL rotorlabd@trms-sim.service
