@@ -213,6 +213,7 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.rig.output_min = rig.Numbers("output_min", std::vector<double>{}, 1, 16);
   d.rig.output_max = rig.Numbers("output_max", std::vector<double>{}, 1, 16);
   d.rig.output_rate_max = rig.Numbers("output_rate_max", std::vector<double>{}, 1, 16);
+  d.rig.rate_window_ms = rig.Number("rate_window_ms", 20.0, 0.1, 1000.0, "ms");
   rig.Finish();
 
   Section exec = top.Table("executive");
@@ -331,8 +332,22 @@ std::optional<std::string> OutsideEnvelope(const RigConfig& rig, std::span<const
   return std::nullopt;
 }
 
+namespace {
+// "; rate az[rad] <= 15/s, el[rad] <= 6/s over 20 ms (the plant's speed bounds)", or "" without one.
+std::string RateText(const RigConfig& rig, std::span<const std::string> output_labels) {
+  std::string out;
+  for (size_t i = 0; i < output_labels.size() && i < rig.output_rate_max.size(); ++i) {
+    if (std::isinf(rig.output_rate_max[i])) continue;
+    out.append(out.empty() ? "; rate " : ", ").append(output_labels[i]).append(" <= ").append(Number(rig.output_rate_max[i])).append("/s");
+  }
+  if (out.empty()) return out;
+  out.append(" over ").append(Number(rig.rate_window_ms)).append(" ms");
+  return out + (rig.rate_from_model ? " (the plant's speed bounds)" : " (the deployment's)");
+}
+}  // namespace
+
 std::string EnvelopeText(const RigConfig& rig, std::span<const std::string> output_labels) {
-  if (rig.output_min.empty() && rig.output_max.empty()) return "none";
+  if (rig.output_min.empty() && rig.output_max.empty()) return "none" + RateText(rig, output_labels);
   std::string out;
   for (size_t i = 0; i < output_labels.size(); ++i) {
     const auto [lo, hi] = EnvelopeOf(rig, i);
@@ -344,7 +359,7 @@ std::string EnvelopeText(const RigConfig& rig, std::span<const std::string> outp
       out.append("[").append(Number(lo)).append(", ").append(Number(hi)).append("]");
     }
   }
-  return out + (rig.envelope_from_stops ? " (mechanical stops less a margin)" : " (the deployment's)");
+  return out + (rig.envelope_from_stops ? " (mechanical stops less a margin)" : " (the deployment's)") + RateText(rig, output_labels);
 }
 
 void CheckReferencesInEnvelope(const Deployment& d) {

@@ -32,6 +32,7 @@ SafetyLimits LimitsOf(const config::Deployment& d, uint32_t n_y) {
     if (i < d.rig.output_max.size()) limits.y_max[i] = d.rig.output_max[i];
     if (i < d.rig.output_rate_max.size()) limits.rate_max[i] = d.rig.output_rate_max[i];
   }
+  limits.rate_window_ns = static_cast<int64_t>(d.rig.rate_window_ms * 1e6);
   limits.stale_gap_ns = static_cast<int64_t>(d.executive.sensor_timeout_ms * 1e6);
   limits.stale_fault_ns = static_cast<int64_t>(d.safety.stale_fault_ms * 1e6);
   limits.budget_strikes = static_cast<uint32_t>(d.safety.budget_strikes);

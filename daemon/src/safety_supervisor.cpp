@@ -1,6 +1,7 @@
 #include "rotorlab/daemon/safety_supervisor.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 
 namespace rotorlab::daemon {
@@ -59,6 +60,7 @@ SafetySupervisor::SensorVerdict SafetySupervisor::CheckSensor(uint64_t cycle, bo
   if (!have_sample) return latched() ? SensorVerdict::kFault : SensorVerdict::kWaiting;
   if (fresh) {
     Fault bad = Fault::kNone;
+    const int base = RateBase(t_sample_ns);
     for (uint32_t i = 0; i < limits_.n_y; ++i) {
       if (!std::isfinite(y[i])) {
         Latch({Fault::kSensorInvalid, cycle, static_cast<int32_t>(i), y[i], 0.0});
@@ -66,8 +68,8 @@ SafetySupervisor::SensorVerdict SafetySupervisor::CheckSensor(uint64_t cycle, bo
       } else if (y[i] < limits_.y_min[i] || y[i] > limits_.y_max[i]) {
         if (breach_.fault == Fault::kNone) breach_ = {Fault::kEnvelope, cycle, static_cast<int32_t>(i), y[i], y[i] < limits_.y_min[i] ? limits_.y_min[i] : limits_.y_max[i]};
         if (bad == Fault::kNone) bad = Fault::kEnvelope;
-      } else if (have_prev_ && t_sample_ns > prev_t_ns_ && std::isfinite(limits_.rate_max[i])) {
-        const double rate = std::abs(y[i] - prev_y_[i]) / (1e-9 * static_cast<double>(t_sample_ns - prev_t_ns_));
+      } else if (base >= 0 && std::isfinite(limits_.rate_max[i])) {
+        const double rate = std::abs(y[i] - history_y_[base][i]) / (1e-9 * static_cast<double>(t_sample_ns - history_t_ns_[base]));
         if (rate > limits_.rate_max[i]) {
           if (breach_.fault == Fault::kNone) breach_ = {Fault::kRate, cycle, static_cast<int32_t>(i), rate, limits_.rate_max[i]};
           if (bad == Fault::kNone) bad = Fault::kRate;
@@ -75,17 +77,32 @@ SafetySupervisor::SensorVerdict SafetySupervisor::CheckSensor(uint64_t cycle, bo
       }
     }
     last_bad_ = bad;
-    for (uint32_t i = 0; i < limits_.n_y; ++i) prev_y_[i] = y[i];
-    prev_t_ns_ = t_sample_ns;
-    have_prev_ = bad == Fault::kNone || bad == Fault::kRate;  // a rate is judged only from a finite sample inside the envelope
+    if (bad == Fault::kNone || bad == Fault::kRate) {  // a rate is judged only against a finite sample inside the envelope
+      if (history_count_ > 0 && t_sample_ns <= history_t_ns_[(history_next_ + kRateHistory - 1) % kRateHistory]) history_count_ = 0;  // time went back
+      for (uint32_t i = 0; i < limits_.n_y; ++i) history_y_[history_next_][i] = y[i];
+      history_t_ns_[history_next_] = t_sample_ns;
+      history_next_ = (history_next_ + 1) % kRateHistory;
+      history_count_ = std::min(history_count_ + 1, kRateHistory);
+    } else {
+      history_count_ = 0;
+    }
   } else if (age_ns > limits_.stale_fault_ns) {
     Latch({Fault::kSensorStale, cycle, -1, 1e-6 * static_cast<double>(age_ns), 1e-6 * static_cast<double>(limits_.stale_fault_ns)});
-    have_prev_ = false;
+    history_count_ = 0;
   } else if (age_ns > limits_.stale_gap_ns) {
-    have_prev_ = false;  // the rate after a gap would be a jump, not a speed
+    history_count_ = 0;  // the rate across a gap would be a jump, not a speed
     return latched() ? SensorVerdict::kFault : SensorVerdict::kStale;
   }
   return latched() ? SensorVerdict::kFault : SensorVerdict::kOk;
+}
+
+int SafetySupervisor::RateBase(int64_t t_sample_ns) const noexcept {
+  for (uint32_t back = 1; back <= history_count_; ++back) {
+    const uint32_t j = (history_next_ + kRateHistory - back) % kRateHistory;
+    if (t_sample_ns - history_t_ns_[j] >= limits_.rate_window_ns) return static_cast<int>(j);
+  }
+  if (history_count_ == kRateHistory && t_sample_ns > history_t_ns_[history_next_]) return static_cast<int>(history_next_);  // the oldest kept
+  return -1;
 }
 
 bool SafetySupervisor::CountBudget(uint64_t cycle, bool over, double took_us, double budget_us) noexcept {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace rotorlab::daemon {
@@ -61,7 +62,9 @@ TEST(SafetySupervisor, ANonFiniteReadingLatchesAtOnceAndResetWaitsForAFiniteOne)
 }
 
 TEST(SafetySupervisor, EnvelopeAndRateBreachesAreReportedForTheExecutiveToJudge) {
-  SafetySupervisor s(Limits());
+  SafetyLimits limits = Limits();
+  limits.rate_window_ns = 1 * kMs;  // rates between consecutive samples, as before the window
+  SafetySupervisor s(limits);
   const double inside[2] = {0.9, 0.0}, outside[2] = {1.2, 0.0};
   ASSERT_EQ(s.CheckSensor(1, true, true, 0, inside, 1 * kMs), Verdict::kOk);
   EXPECT_EQ(s.breach().fault, Fault::kNone);
@@ -82,6 +85,57 @@ TEST(SafetySupervisor, EnvelopeAndRateBreachesAreReportedForTheExecutiveToJudge)
   (void)s.CheckSensor(6, true, true, 0, c, 12 * kMs);
   EXPECT_EQ(s.breach().fault, Fault::kRate);
   EXPECT_NEAR(s.breach().value, 10.0, 1e-6);
+}
+
+// The rate window: white noise of 3 mrad on a 1 kHz encoder differs by ~4 rad/s between samples
+// (a speed no TRMS beam reaches) but by ~0.2 rad/s over 20 ms; a real jump shows over any window.
+TEST(SafetySupervisor, ARateIsJudgedOverTheWindowSoNoiseIsNotASpeedButAJumpIs) {
+  SafetyLimits limits = Limits();
+  limits.rate_window_ns = 20 * kMs;
+  SafetySupervisor s(limits);
+  uint64_t state = 12345;
+  auto noise = [&state] {  // a uniform ±5.2 mrad (σ 3 mrad), deterministic
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 2.0 * 0.0052;
+  };
+  double worst_consecutive = 0.0, prev = 0.0;
+  for (int k = 1; k <= 5000; ++k) {
+    const double y[2] = {0.0, 0.2 + noise()};
+    if (k > 1) worst_consecutive = std::max(worst_consecutive, std::abs(y[1] - prev) / 1e-3);
+    prev = y[1];
+    (void)s.CheckSensor(static_cast<uint64_t>(k), true, true, 0, y, k * kMs);
+    ASSERT_EQ(s.breach().fault, Fault::kNone) << "cycle " << k << ": noise judged as a speed";
+  }
+  EXPECT_GT(worst_consecutive, 5.0) << "the noise must be fast between samples, or this test shows nothing";
+  // An encoder jump of 0.2 rad (0.2 / 20 ms = 10 rad/s > 5) is seen in the cycle it happens...
+  const double jumped[2] = {0.0, 0.4};
+  (void)s.CheckSensor(5001, true, true, 0, jumped, 5001 * kMs);
+  EXPECT_EQ(s.breach().fault, Fault::kRate);
+  EXPECT_EQ(s.breach().channel, 1);
+  EXPECT_NEAR(s.breach().value, 0.2 / 0.020, 0.6);
+  // ...and a steady 4 rad/s motion, under the bound, never is.
+  SafetySupervisor moving(limits);
+  for (int k = 1; k <= 500; ++k) {
+    const double y[2] = {0.0, 4.0 * 1e-3 * k + noise()};
+    (void)moving.CheckSensor(static_cast<uint64_t>(k), true, true, 0, y, k * kMs);
+    ASSERT_EQ(moving.breach().fault, Fault::kNone) << "cycle " << k;
+  }
+}
+
+// At 20 kHz, 64 samples span 3.2 ms: the rate is then judged over the oldest kept, not skipped.
+TEST(SafetySupervisor, AWindowLongerThanTheHistoryIsJudgedOverTheOldestSampleKept) {
+  SafetyLimits limits = Limits();
+  limits.rate_window_ns = 20 * kMs;
+  SafetySupervisor s(limits);
+  constexpr int64_t kPeriodNs = 50'000;
+  for (int k = 1; k <= static_cast<int>(kRateHistory); ++k) {
+    const double y[2] = {0.0, 0.0};
+    (void)s.CheckSensor(static_cast<uint64_t>(k), true, true, 0, y, k * kPeriodNs);
+  }
+  const double jumped[2] = {0.0, 0.1};  // 0.1 rad over 64 × 50 µs = 31 rad/s
+  (void)s.CheckSensor(kRateHistory + 1, true, true, 0, jumped, (kRateHistory + 1) * kPeriodNs);
+  EXPECT_EQ(s.breach().fault, Fault::kRate);
+  EXPECT_NEAR(s.breach().value, 0.1 / (kRateHistory * 50e-6), 1e-6);
 }
 
 TEST(SafetySupervisor, BudgetOverrunsLatchOnlyInARow) {

@@ -16,10 +16,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The twin-rotor models' `elevation_stops` and `azimuth_stops` options, into any parameter struct
-// with el_/az_stop_min/max_rad (T-B, T-A, CE-150).
+// The twin-rotor models' `elevation_stops`, `azimuth_stops`, `elevation_speed_max` and
+// `azimuth_speed_max` options, into any parameter struct with el_/az_stop_min/max_rad and
+// el_/az_speed_max_radps (T-B, T-A, CE-150).
 template <typename Params>
 void ReadStops(OptionReader& options, Params& p) {
+  p.el_speed_max_radps = options.Number("elevation_speed_max", p.el_speed_max_radps, 1e-3, 1e3);
+  p.az_speed_max_radps = options.Number("azimuth_speed_max", p.az_speed_max_radps, 1e-3, 1e3);
   std::tie(p.el_stop_min_rad, p.el_stop_max_rad) = options.Interval("elevation_stops", {p.el_stop_min_rad, p.el_stop_max_rad}, -kPi, kPi);
   std::tie(p.az_stop_min_rad, p.az_stop_max_rad) = options.Interval("azimuth_stops", {p.az_stop_min_rad, p.az_stop_max_rad}, -4 * kPi, 4 * kPi);
 }
@@ -65,6 +68,10 @@ BuiltPlant BuildCe150(const PlantSettings& s) {
   p.gyro_sign = options.NumberIn("gyro_sign", 1.0, {1.0, -1.0}, "+1 (eq. 2.1) or -1 (eq. 2.12b)");
   p.full_azimuth_geometry = options.Bool("full_azimuth_geometry", false);
   p.input_limit_mu = options.Number("input_limit", 1.0, 0.01, 1.0);
+  if (p.reciprocal_inertia) {  // multiplying by I and I_φ makes the beam some 600 times faster
+    p.el_speed_max_radps = ce150::kReciprocalElSpeedMaxRadps;
+    p.az_speed_max_radps = ce150::kReciprocalAzSpeedMaxRadps;
+  }
   ReadStops(options, p);
   options.Finish();
   const auto refs = ce150::ParameterRefs(p);
@@ -107,7 +114,7 @@ std::vector<OutputRange> StopRanges(const Plant& plant) {
     const double lo = y[stop.output];
     x[stop.position_state] = stop.max;
     plant.Output(x, y);
-    out.push_back({stop.output, std::min(lo, y[stop.output]), std::max(lo, y[stop.output])});
+    out.push_back({stop.output, std::min(lo, y[stop.output]), std::max(lo, y[stop.output]), stop.max_speed});
   }
   return out;
 }

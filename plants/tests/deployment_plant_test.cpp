@@ -10,6 +10,7 @@
 #include <string>
 
 #include "rotorlab/config/error.hpp"
+#include "rotorlab/plants/ce150.hpp"
 #include "rotorlab/plants/trms.hpp"
 
 namespace rotorlab::plants {
@@ -46,7 +47,29 @@ TEST(DefaultEnvelope, IsTheStopsLessFivePercentOfTheirSpan) {
   EXPECT_DOUBLE_EQ(d.rig.output_max[trms::kElOut], p.el_stop_max_rad - el_margin);
   EXPECT_TRUE(d.rig.envelope_from_stops);
   const std::vector<std::string> labels{"az[rad]", "el[rad]"};
-  EXPECT_EQ(config::EnvelopeText(d.rig, labels), "az[rad] [-2.25, 2.25], el[rad] [-1.44226, 0.87146] (mechanical stops less a margin)");
+  EXPECT_EQ(config::EnvelopeText(d.rig, labels),
+            "az[rad] [-2.25, 2.25], el[rad] [-1.44226, 0.87146] (mechanical stops less a margin); rate az[rad] <= 15/s, el[rad] <= 6/s over 20 ms "
+            "(the plant's speed bounds)");
+}
+
+TEST(DefaultEnvelope, TheRateEnvelopeIsThePlantsSpeedBoundsUnlessTheDeploymentSetsOne) {
+  const config::Deployment d = Resolved(Parse(""));
+  const trms::TbParams p;
+  ASSERT_EQ(d.rig.output_rate_max.size(), 2U);
+  EXPECT_EQ(d.rig.output_rate_max[trms::kAzOut], p.az_speed_max_radps);
+  EXPECT_EQ(d.rig.output_rate_max[trms::kElOut], p.el_speed_max_radps);
+  EXPECT_TRUE(d.rig.rate_from_model);
+  const config::Deployment own = Resolved(Parse("output_rate_max = [20.0, 8.0]\nrate_window_ms = 50\n"));
+  EXPECT_EQ(own.rig.output_rate_max, (std::vector<double>{20.0, 8.0}));
+  EXPECT_FALSE(own.rig.rate_from_model);
+  EXPECT_NE(config::EnvelopeText(own.rig, std::vector<std::string>{"az[rad]", "el[rad]"}).find("; rate az[rad] <= 20/s, el[rad] <= 8/s over 50 ms (the deployment's)"),
+            std::string::npos);
+  const config::Deployment tuned = Resolved(Parse("", "[trms]\nelevation_speed_max = 4.5\n"));
+  EXPECT_EQ(tuned.rig.output_rate_max[trms::kElOut], 4.5);
+  const config::Deployment reciprocal = Resolved(Parse("plant = \"ce150\"\n", "[ce150]\ninertia_mode = \"reciprocal\"\n"));
+  EXPECT_EQ(reciprocal.rig.output_rate_max[0], ce150::kReciprocalElSpeedMaxRadps) << "a model 600 times faster has its own bound";
+  const config::Deployment quad = Resolved(Parse("plant = \"quadrotor\"\n"));
+  EXPECT_TRUE(quad.rig.output_rate_max.empty());
 }
 
 TEST(DefaultEnvelope, FollowsTheOutputsZeroAndTheStopsSettings) {

@@ -177,37 +177,45 @@ TEST(Fault, ControllersThatThrowReturnNanHangOrCrashAreCaughtAndTheDaemonLives) 
 // cannot. Each kind runs on its own; the fault starts at 2 s, at sample 2000, the daemon's cycle 2001.
 TEST(Fault, EverySensorFaultTypeOfTheSimulator) {
   struct Case {
-    std::string kind, extra, expect;  // expect: the latched fault, "" = none (undetectable or harmless)
+    std::string label, kind, extra, expect;  // expect: the latched fault, "" = none (undetectable or harmless)
+    std::string rate_max = "";                 // rig.output_rate_max; "" = the plant's speed bounds (6 rad/s on el)
   };
   const std::vector<Case> cases{
-      {"nan", "channel = \"el\"", "sensor_invalid"},
-      {"out_of_range", "channel = \"el\"\nvalue = 2.0", "envelope"},
-      {"stuck", "channel = \"el\"", ""},
-      {"delayed", "channel = \"el\"\ndelay_ms = 30.0", ""},
-      {"intermittent", "probability = 0.3", ""},
+      {"nan", "nan", "channel = \"el\"", "sensor_invalid"},
+      {"out_of_range", "out_of_range", "channel = \"el\"\nvalue = 2.0", "envelope"},
+      // A jump inside the envelope (to 0.9 rad in one sample: some 60 rad/s over the 20 ms window).
+      {"jump", "out_of_range", "channel = \"el\"\nvalue = 0.9", "rate"},
+      // A stuck reading is a plausible value. When it comes unstuck the reading jumps by what the
+      // beam moved meanwhile (0.12 rad here: 6.06 rad/s over 20 ms, on the edge of the 6 rad/s
+      // bound), so this case judges the stuck value alone, without a rate envelope.
+      {"stuck", "stuck", "channel = \"el\"", "", "[1e3, 1e3]"},
+      {"delayed", "delayed", "channel = \"el\"\ndelay_ms = 30.0", ""},
+      {"intermittent", "intermittent", "probability = 0.3", ""},
   };
   constexpr double kStartS = 2.0;
   for (const auto& c : cases) {
-    const std::string dir = rotorlab::testing::MakeScratchDir("fault-sensor-" + c.kind);
-    const std::string rig = "ft-sensor-" + c.kind + "-" + std::to_string(getpid());
+    const std::string dir = rotorlab::testing::MakeScratchDir("fault-sensor-" + c.label);
+    const std::string rig = "ft-sensor-" + c.label + "-" + std::to_string(getpid());
+    std::vector<std::pair<std::string, std::string>> overrides{
+        {"rig.name", "\"" + rig + "\""}, {"dds.domain", "73"}, {"rig.output_min", "[-3.5, -1.2]"}, {"rig.output_max", "[3.5, 1.2]"}};
+    if (!c.rate_max.empty()) overrides.emplace_back("rig.output_rate_max", c.rate_max);
     const std::string config = rotorlab::config::WriteDeploymentVariant(
-        std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-lockstep.toml", dir + "/rig.toml",
-        {{"rig.name", "\"" + rig + "\""}, {"dds.domain", "73"}, {"rig.output_min", "[-3.5, -1.2]"}, {"rig.output_max", "[3.5, 1.2]"}},
+        std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-lockstep.toml", dir + "/rig.toml", overrides,
         "[[sim.faults]]\nkind = \"" + c.kind + "\"\nstart_s = " + std::to_string(kStartS) + "\nduration_s = 0.5\n" + c.extra + "\n");
     // Sample k is taken at k periods; the daemon's cycle 1 answers sample 0.
     const auto fault_cycle = static_cast<uint64_t>(std::llround(kStartS * rotorlab::config::LoadDeployment(config).executive.rate_hz)) + 1;
-    const auto run = rotorlab::testing::RunLockstep(config, dir, c.kind, 4.0);
-    const std::string log = ChildProcess::ReadFile(dir + "/" + c.kind + "-daemon.err");
+    const auto run = rotorlab::testing::RunLockstep(config, dir, c.label, 4.0);
+    const std::string log = ChildProcess::ReadFile(dir + "/" + c.label + "-daemon.err");
     const auto faults = LogLines(log, "safe output until `rotorlab reset`");
     if (c.expect.empty()) {
-      EXPECT_TRUE(faults.empty()) << c.kind << ": " << log;
-      std::printf("[ figure ] %-12s no fault latched (%s)\n", c.kind.c_str(),
+      EXPECT_TRUE(faults.empty()) << c.label << ": " << log;
+      std::printf("[ figure ] %-12s no fault latched (%s)\n", c.label.c_str(),
                   c.kind == "intermittent" ? "lockstep waits for the next sample" : "plausible values, advancing sequence numbers: undetectable by design");
     } else {
-      ASSERT_EQ(faults.size(), 1U) << c.kind << ": " << log;
+      ASSERT_EQ(faults.size(), 1U) << c.label << ": " << log;
       EXPECT_NE(faults[0].find(c.expect + ":"), std::string::npos) << faults[0];
       EXPECT_EQ(CycleOf(faults[0]), fault_cycle) << faults[0];
-      std::printf("[ figure ] %-12s %s\n", c.kind.c_str(), faults[0].substr(faults[0].find("cycle ")).c_str());
+      std::printf("[ figure ] %-12s %s\n", c.label.c_str(), faults[0].substr(faults[0].find("cycle ")).c_str());
     }
   }
 }

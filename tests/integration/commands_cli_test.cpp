@@ -91,7 +91,7 @@ TEST(CommandsCli, EveryVerbAppliesOrSaysWhyNot) {
   }
   EXPECT_NE(status.out.find("\"controller\":\"pid_c\",\"candidate\":\"\",\"param_version\":2,\"swaps\":1,\"rollbacks\":0"), std::string::npos)
       << status.out;
-  EXPECT_NE(status.out.find("\"envelope\":\"az[rad] [-2.25, 2.25], el[rad] [-1.44226, 0.87146] (mechanical stops less a margin)\""), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("\"envelope\":\"az[rad] [-2.25, 2.25], el[rad] [-1.44226, 0.87146] (mechanical stops less a margin); rate az[rad] <= 15/s, el[rad] <= 6/s over 20 ms (the plant's speed bounds)\""), std::string::npos) << status.out;
   EXPECT_EQ(cli({"reset"}).rc, 0);
 
   // A command to another rig on the same domain is not sent to this one's reader: the client

@@ -122,7 +122,7 @@ int RunPlantInfo(const PlantOptions& o) {
     for (size_t i = 0; i < plant->num_inputs(); ++i) w.Number(plant->input_max(i));
     w.EndArray().Key("stops").BeginArray();
     for (const auto& stop : plants::StopRanges(*plant)) {
-      w.BeginObject().Key("output").String(plant->output_names()[stop.output]).Key("min").Number(stop.min).Key("max").Number(stop.max);
+      w.BeginObject().Key("output").String(plant->output_names()[stop.output]).Key("min").Number(stop.min).Key("max").Number(stop.max).Key("max_speed").Number(stop.max_speed);
       w.Key("unit").String(plant->output_unit(stop.output)).EndObject();
     }
     w.EndArray().Key("trim_coordinate").String(plant->trim_coordinate()).Key("parameters").BeginObject();
@@ -143,7 +143,8 @@ int RunPlantInfo(const PlantOptions& o) {
   const auto stops = plants::StopRanges(*plant);
   if (stops.empty()) std::printf(" none");
   for (const auto& stop : stops) {
-    std::printf(" %s [%g, %g] %s", std::string(plant->output_names()[stop.output]).c_str(), stop.min, stop.max, std::string(plant->output_unit(stop.output)).c_str());
+    std::printf(" %s [%g, %g] %s (at most %g %s/s)", std::string(plant->output_names()[stop.output]).c_str(), stop.min, stop.max,
+                std::string(plant->output_unit(stop.output)).c_str(), stop.max_speed, std::string(plant->output_unit(stop.output)).c_str());
   }
   std::printf("\n  disturbances  %s\n  trim by       %s\n  parameters\n", list(plant->disturbance_names()).c_str(), std::string(plant->trim_coordinate()).c_str());
   for (const auto& p : parameters) std::printf("    %-18s %-14.8g %s\n", p.name.c_str(), p.value, p.unit.c_str());

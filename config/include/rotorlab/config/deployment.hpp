@@ -33,10 +33,14 @@ struct RigConfig {
   std::string controller;         ///< active at start; one of [controllers.*]
   std::vector<double> output_min, output_max;  ///< the outputs' envelope (empty: none) [output units]
   std::vector<double> output_rate_max;         ///< the outputs' rate envelope, |dy/dt| (empty: none) [output units/s]
+  double rate_window_ms = 20.0;                ///< the span a rate is judged over [ms]
   int line = 0, reference_line = 0;
   /// Set when output_min/max were not in the file and were derived from the plant's mechanical
   /// stops (plants::ResolveEnvelope); an output without a stop is then unbounded (±infinity).
   bool envelope_from_stops = false;
+  /// Set when output_rate_max was not in the file and was taken from the plant's speed bounds;
+  /// an output without one is then unbounded (+infinity).
+  bool rate_from_model = false;
 };
 
 /// The safety supervisor (docs/reliability.md): what latches a fault, besides the envelope.

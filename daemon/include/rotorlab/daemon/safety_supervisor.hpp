@@ -9,7 +9,8 @@
 //                    the safe output without latching ("sensor_stale" state, recovers by itself)
 //   sensor_invalid   a non-finite measurement
 //   envelope         a measured output outside [rig.output_min, rig.output_max]
-//   rate             |dy/dt| between fresh samples above rig.output_rate_max
+//   rate             |dy/dt| above rig.output_rate_max, judged over rig.rate_window_ms (the
+//                    newest sample at least that old; a window keeps sensor noise from faking a speed)
 //   non_finite_output, controller_error, time_budget (safety.budget_strikes consecutive cycles
 //                    over the budget), controller_crash, controller_hang   the controller's
 //
@@ -57,11 +58,16 @@ struct SafetyLimits {
   double y_min[ipc::kMaxChannels];
   double y_max[ipc::kMaxChannels];
   double rate_max[ipc::kMaxChannels];
+  int64_t rate_window_ns = 20'000'000;   ///< a rate is |y − y_then| / span with span ≥ this (or the oldest kept)
   int64_t stale_gap_ns = 50'000'000;     ///< safe output, not latched
   int64_t stale_fault_ns = 250'000'000;  ///< latched
   uint32_t budget_strikes = 3;
   SafetyLimits() noexcept;  ///< no envelope: ±inf
 };
+
+/// Fresh samples kept for the rate window: at 1 kHz, 63 ms of history; at higher rates a window
+/// longer than 63 samples is cut to them.
+inline constexpr uint32_t kRateHistory = 64;
 
 class SafetySupervisor {
  public:
@@ -98,9 +104,13 @@ class SafetySupervisor {
   FaultRecord latched_;
   uint64_t count_ = 0;
   uint32_t strikes_ = 0;
-  bool have_prev_ = false;
-  double prev_y_[ipc::kMaxChannels] = {};
-  int64_t prev_t_ns_ = 0;
+  // The rate window's history of fresh, finite samples inside the envelope (a ring).
+  double history_y_[kRateHistory][ipc::kMaxChannels] = {};
+  int64_t history_t_ns_[kRateHistory] = {};
+  uint32_t history_next_ = 0, history_count_ = 0;
+  // The sample the rate is judged against: the newest at least the window old, or the oldest kept
+  // when the ring is full and spans less; -1 when there is none yet (a rate needs a window's span).
+  [[nodiscard]] int RateBase(int64_t t_sample_ns) const noexcept;
   Fault last_bad_ = Fault::kNone;  // what was wrong with the last fresh measurement
   FaultRecord breach_;
 };

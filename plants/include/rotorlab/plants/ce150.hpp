@@ -42,7 +42,15 @@ struct Ce150Params {
   /// [ASSUMPTION: neither the thesis nor a manual we could read gives them.]
   double el_stop_min_rad = -1.75, el_stop_max_rad = 1.75;
   double az_stop_min_rad = -2.5, az_stop_max_rad = 2.5;
+  /// Speed bounds [rad/s] (docs/plants.md, "Speed bounds"): the model, with I = 184 dividing,
+  /// reaches 0.05 (elevation) and 0.07 (azimuth) at most; the bounds stand well above so that an
+  /// encoder count or sensor noise over the rate window cannot reach them.
+  double el_speed_max_radps = 0.3, az_speed_max_radps = 0.3;
 };
+
+/// The speed bounds with inertia_mode = "reciprocal" [rad/s]: that model reaches 31.5 (elevation)
+/// and 12.4 (azimuth) under random bang-bang inputs.
+inline constexpr double kReciprocalElSpeedMaxRadps = 50.0, kReciprocalAzSpeedMaxRadps = 20.0;
 
 std::vector<NumberRef> ParameterRefs(Ce150Params& p);
 
@@ -60,8 +68,8 @@ class Ce150 final : public NamedPlant<Ce150> {
  public:
   explicit Ce150(const Ce150Params& params = {}) noexcept
       : params_(params),
-        stops_{{{kEl, kElRate, 0, params.el_stop_min_rad, params.el_stop_max_rad},
-                {kAz, kAzRate, 1, params.az_stop_min_rad, params.az_stop_max_rad}}} {}
+        stops_{{{kEl, kElRate, 0, params.el_stop_min_rad, params.el_stop_max_rad, params.el_speed_max_radps},
+                {kAz, kAzRate, 1, params.az_stop_min_rad, params.az_stop_max_rad, params.az_speed_max_radps}}} {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "ce150"; }
   [[nodiscard]] std::string_view description() const noexcept override {

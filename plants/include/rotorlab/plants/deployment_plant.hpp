@@ -30,7 +30,8 @@ inline constexpr double kEnvelopeMarginOfSpan = 0.05;
 
 /// Safe by default: a deployment that sets no envelope (rig.output_min and rig.output_max both
 /// absent) gets the plant's mechanical stops less kEnvelopeMarginOfSpan of their span, in output
-/// units; outputs without a stop stay unbounded.
+/// units; outputs without a stop stay unbounded. Likewise a deployment without rig.output_rate_max
+/// gets the stops' speed bounds (MechanicalStop::max_speed) as its rate envelope.
 inline void DefaultEnvelope(config::Deployment& d, const Plant& plant) {
   const auto ranges = StopRanges(plant);
   if (d.rig.output_min.empty() && d.rig.output_max.empty() && !ranges.empty()) {
@@ -42,6 +43,11 @@ inline void DefaultEnvelope(config::Deployment& d, const Plant& plant) {
       d.rig.output_max[r.output] = r.max - margin;
     }
     d.rig.envelope_from_stops = true;
+  }
+  if (d.rig.output_rate_max.empty() && !ranges.empty()) {
+    d.rig.output_rate_max.assign(plant.num_outputs(), std::numeric_limits<double>::infinity());
+    for (const OutputRange& r : ranges) d.rig.output_rate_max[r.output] = r.max_speed;
+    d.rig.rate_from_model = true;
   }
 }
 

@@ -34,12 +34,16 @@ enum class TrimError : uint8_t {
 
 /// A mechanical stop: the coordinate `position_state` cannot leave [min, max] [state units]. The
 /// contact is inelastic: at a stop, the rate state's component into it is zeroed. `output` is the
-/// output that measures the coordinate (for the envelope derived from the stops).
+/// output that measures the coordinate (for the envelope derived from the stops). `max_speed` is
+/// the model's speed bound for the coordinate [state units/s]: no motion under any input within
+/// the limits is faster (plants_unit_tests search for the fastest with a margin), so a measured
+/// rate beyond it is a sensor fault or a model that no longer fits the rig.
 struct MechanicalStop {
   size_t position_state;
   size_t rate_state;
   size_t output;
   double min, max;
+  double max_speed;
 };
 
 class Plant {
@@ -131,11 +135,12 @@ class NamedPlant : public Plant {
   }
 };
 
-/// A stop's range in its output's units (the outputs are offsets of their coordinates, so the stop
-/// ends map to the range's ends). Not realtime-safe.
+/// A stop's range and speed bound in its output's units (the outputs are offsets of their
+/// coordinates, so the stop ends map to the range's ends and rates are equal). Not realtime-safe.
 struct OutputRange {
   size_t output;
   double min, max;
+  double max_speed;  ///< [output units/s]
 };
 std::vector<OutputRange> StopRanges(const Plant& plant);
 

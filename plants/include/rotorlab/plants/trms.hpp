@@ -52,6 +52,9 @@ struct TbParams {
   /// "Mechanical stops"). [ASSUMPTION: neither the thesis nor a manual we could read gives them.]
   double el_stop_min_rad = -1.5707963267948966, el_stop_max_rad = 1.0;  // down: hanging straight down
   double az_stop_min_rad = -2.5, az_stop_max_rad = 2.5;
+  /// Speed bounds [rad/s] (docs/plants.md, "Speed bounds"): the model reaches 3.5 (elevation) and
+  /// 10.1 (azimuth) under random bang-bang inputs; these keep a margin over that.
+  double el_speed_max_radps = 6.0, az_speed_max_radps = 15.0;
 };
 
 /// D6: the S1/S4 parameter set swaps k_h ↔ k_v and j_mr ↔ j_tr (k_v = 0.00545 there).
@@ -87,8 +90,8 @@ class TrmsTB final : public NamedPlant<TrmsTB> {
  public:
   explicit TrmsTB(const TbParams& params = {}) noexcept
       : params_(params),
-        stops_{{{kAz, kAzRate, kAzOut, params.az_stop_min_rad, params.az_stop_max_rad},
-                {kEl, kElRate, kElOut, params.el_stop_min_rad, params.el_stop_max_rad}}} {}
+        stops_{{{kAz, kAzRate, kAzOut, params.az_stop_min_rad, params.az_stop_max_rad, params.az_speed_max_radps},
+                {kEl, kElRate, kElOut, params.el_stop_min_rad, params.el_stop_max_rad, params.el_speed_max_radps}}} {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "trms"; }
   [[nodiscard]] std::string_view description() const noexcept override {

@@ -44,6 +44,9 @@ struct TaParams {
   /// elevation 0.5325 rad (docs/plants.md, "Mechanical stops"). [ASSUMPTION, as T-B's.]
   double el_stop_min_rad = -1.0382963267948966, el_stop_max_rad = 1.5325;
   double az_stop_min_rad = -2.5, az_stop_max_rad = 2.5;
+  /// Speed bounds [rad/s] (docs/plants.md, "Speed bounds"): the model reaches 4.3 (elevation) and
+  /// 8.0 (azimuth) under random bang-bang inputs; these keep a margin over that.
+  double el_speed_max_radps = 6.0, az_speed_max_radps = 15.0;
 };
 
 std::vector<NumberRef> ParameterRefs(TaParams& p);
@@ -63,8 +66,8 @@ class TrmsTA final : public NamedPlant<TrmsTA> {
  public:
   explicit TrmsTA(const TaParams& params = {}) noexcept
       : params_(params),
-        stops_{{{kAz, kAzRate, 0, params.az_stop_min_rad, params.az_stop_max_rad},
-                {kEl, kElRate, 1, params.el_stop_min_rad, params.el_stop_max_rad}}} {}
+        stops_{{{kAz, kAzRate, 0, params.az_stop_min_rad, params.az_stop_max_rad, params.az_speed_max_radps},
+                {kEl, kElRate, 1, params.el_stop_min_rad, params.el_stop_max_rad, params.el_speed_max_radps}}} {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "trms"; }
   [[nodiscard]] std::string_view description() const noexcept override {
