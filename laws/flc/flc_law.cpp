@@ -15,6 +15,9 @@ FlcLaw::FlcLaw(const FlcConfig& config) : config_(config) {
     if (!(s->ke > 0 && s->kd >= 0 && std::isfinite(s->ku))) throw std::invalid_argument("flc: scalings need ke > 0, kd >= 0 and a finite ku");
   }
   if (!(config.derivative_tau_s > 0)) throw std::invalid_argument("flc: derivative_tau must be > 0");
+  if (!(config.filter_el_s >= 0 && config.filter_az_s >= 0)) throw std::invalid_argument("flc: filter_el and filter_az must be >= 0");
+  el_.measurement = control::LeadLag(0.0, config.filter_el_s);
+  az_.measurement = control::LeadLag(0.0, config.filter_az_s);
   if (config.type2) it2_.emplace(config.partition, config.rules, config.footprint, config.reduction);
   else t1_.emplace(config.partition, config.rules);
 }
@@ -33,8 +36,10 @@ void FlcLaw::Activate(const std::array<double, 2>& y, const std::array<double, 2
   (void)r;
 }
 
-double FlcLaw::AxisOutput(Axis& axis, const FlcScaling& s, double error, double feedforward, size_t input, double dt_s) noexcept {
+double FlcLaw::AxisOutput(Axis& axis, const FlcScaling& s, double reference, double measured, double feedforward, size_t input, double dt_s) noexcept {
   const bool first = !axis.primed;
+  if (first) axis.measurement.Reset(measured);
+  const double error = reference - (axis.measurement.t_lag_s() > 0.0 ? axis.measurement.Update(measured, dt_s) : measured);
   if (first) axis.filtered_error = error;
   // Filtered differentiator: ė = (e − x)/τ, x the low-passed e.
   const double de = (error - axis.filtered_error) / config_.derivative_tau_s;
@@ -62,8 +67,8 @@ std::array<double, 2> FlcLaw::Update(const std::array<double, 2>& y, const std::
     feedforward_main_ = config_.trim_feedforward ? plants::trms::MainTrimInput(r[kEl], config_.plant).value_or(config_.plant.input_limit) : 0.0;
   }
   std::array<double, 2> u{};
-  u[kMain] = AxisOutput(el_, config_.elevation, r[kEl] - y[kEl], feedforward_main_, kMain, dt_s);
-  u[kTail] = AxisOutput(az_, config_.azimuth, r[kAz] - y[kAz], 0.0, kTail, dt_s);
+  u[kMain] = AxisOutput(el_, config_.elevation, r[kEl], y[kEl], feedforward_main_, kMain, dt_s);
+  u[kTail] = AxisOutput(az_, config_.azimuth, r[kAz], y[kAz], 0.0, kTail, dt_s);
   return u;
 }
 

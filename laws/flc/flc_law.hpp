@@ -2,7 +2,8 @@
 // The fuzzy controllers of thesis ch. 5 for the TRMS T-B (docs/models.md §4.3, D20, D21): two
 // independent SISO FLCs, elevation → main and azimuth → tail, each on the normalized error
 // ê = K_e (r − y) and its derivative ê̇ = K_d (ṙ − ẏ) (a filtered differentiator of e, τ = 0.02 s),
-// both clipped to [−1, 1]. Output (default, PD-type with trim feedforward, D21):
+// both clipped to [−1, 1]; y passes a first-order low-pass (filter_el_s, filter_az_s) first, so that an
+// encoder's count steps reach the differentiator smoothed rather than as kicks. Output (default, PD-type with trim feedforward, D21):
 //   u_main = u_v*(r_el) + K_u,el · Y_el,   u_tail = K_u,az · Y_az,   clipped to the rig's limits;
 // or incremental (PI-type): u̇ = K_u · Y. Type 1 (Mamdani, COA) or interval type 2 (KM / EKM).
 // A PD-type law has no state to seed, so a bumpless start adds the difference to the last command
@@ -13,6 +14,7 @@
 #include <optional>
 
 #include "rotorlab/control/fuzzy.hpp"
+#include "rotorlab/control/lead_lag.hpp"
 #include "rotorlab/plants/trms.hpp"
 
 namespace rotorlab::laws {
@@ -32,6 +34,7 @@ struct FlcConfig {
   FlcScaling elevation{0.5, 2.0, 0.5};  ///< docs/models.md §4.3 defaults [ASSUMPTION]
   FlcScaling azimuth{2.0, 3.0, 1.0};
   double derivative_tau_s = 0.02;
+  double filter_el_s = 0.02, filter_az_s = 0.05;  ///< the measurements' low-passes (0: none): calm on encoder noise
   bool incremental = false;
   bool trim_feedforward = true;
   double bumpless_tau_s = 0.5;
@@ -55,11 +58,12 @@ class FlcLaw {
  private:
   struct Axis {
     double filtered_error = 0.0;  // the differentiator's state
+    control::LeadLag measurement;  // (filter_•_s s + 1)⁻¹, unused at 0
     double offset = 0.0;          // bumpless: decays to 0
     double u = 0.0;               // incremental form's integrator
     bool primed = false;
   };
-  double AxisOutput(Axis& axis, const FlcScaling& s, double error, double feedforward, size_t input, double dt_s) noexcept;
+  double AxisOutput(Axis& axis, const FlcScaling& s, double reference, double measured, double feedforward, size_t input, double dt_s) noexcept;
   FlcConfig config_;
   std::optional<control::Type1Flc> t1_;
   std::optional<control::IntervalType2Flc> it2_;

@@ -7,12 +7,23 @@ namespace rotorlab::laws {
 
 namespace quad = plants::quadrotor;
 
-std::array<double, 4> QuadPidLaw::Errors(const Outputs& y, const Outputs& r) noexcept {
-  return {r[2] - y[2], r[3] - y[3], r[4] - y[4], r[5] - y[5]};
+std::array<double, 4> QuadPidLaw::Errors(const Outputs& y, const Outputs& r, double dt_s) noexcept {
+  std::array<double, 4> e{};
+  for (size_t a = 0; a < 4; ++a) {
+    const double measured = y[a + 2];  // z, roll, pitch, yaw
+    double filtered = measured;
+    if (filters_[a].t_lag_s() > 0.0) {
+      if (primed_ && dt_s > 0.0) filtered = filters_[a].Update(measured, dt_s);
+      else filters_[a].Reset(measured);  // a start: no step from a filter state of 0
+    }
+    e[a] = r[a + 2] - filtered;
+  }
+  return e;
 }
 
 void QuadPidLaw::Activate(const Outputs& y, const Outputs& r, const Speeds& u_last) noexcept {
-  const auto e = Errors(y, r);
+  primed_ = false;
+  const auto e = Errors(y, r, 0.0);  // unprimed: the filters start at y
   last_error_ = e;
   derivative_ = {};
   primed_ = true;
@@ -29,7 +40,7 @@ void QuadPidLaw::Activate(const Outputs& y, const Outputs& r, const Speeds& u_la
 }
 
 QuadPidLaw::Speeds QuadPidLaw::Update(const Outputs& y, const Outputs& r, double dt_s) noexcept {
-  const auto e = Errors(y, r);
+  const auto e = Errors(y, r, dt_s);
   std::array<double, 4> pid{};
   const double alpha = dt_s / (config_.derivative_tau_s + dt_s);  // first-order low-pass of the backward difference
   for (size_t a = 0; a < 4; ++a) {

@@ -9,6 +9,7 @@
 
 #include <array>
 
+#include "rotorlab/control/lead_lag.hpp"
 #include "rotorlab/plants/quadrotor.hpp"
 
 namespace rotorlab::laws {
@@ -20,6 +21,9 @@ struct QuadPidConfig {
   std::array<double, 4> kd{0.5, 1.5, 1.5, 1.5};
   std::array<double, 4> integrate_below{0.3, 0.3, 0.3, 0.3};  ///< ε•: integrate only while |e| < ε [m, rad] [ASSUMPTION]
   double derivative_tau_s = 0.01;                             ///< τ_d [ASSUMPTION]
+  /// First-order low-passes of the measured z, roll, pitch, yaw before the errors [s] (0: none, the
+  /// thesis' law): a sonar's millimetres differentiated at 1 kHz shake every rotor.
+  std::array<double, 4> filter_s{0.0, 0.0, 0.0, 0.0};
   double min_tilt_factor = 0.5;                               ///< floor of cos φ cos θ (D22)
   plants::quadrotor::QuadParams vehicle{};                    ///< m, g, b, d, l, Ω_max for feedforward and mixing
 };
@@ -30,7 +34,9 @@ class QuadPidLaw {
   using Outputs = std::array<double, 6>;  ///< x, y, z, roll, pitch, yaw
   using Speeds = std::array<double, 4>;   ///< rotor speed commands [rad/s]
 
-  explicit QuadPidLaw(const QuadPidConfig& config) noexcept : config_(config) {}
+  explicit QuadPidLaw(const QuadPidConfig& config) noexcept : config_(config) {
+    for (size_t a = 0; a < 4; ++a) filters_[a] = control::LeadLag(0.0, config.filter_s[a]);
+  }
 
   /// Bumpless when airborne (the integrators take over the last command's wrench); from the
   /// ground (thrust below half the weight) the integrators start at zero and the gravity
@@ -42,9 +48,11 @@ class QuadPidLaw {
   [[nodiscard]] const QuadPidConfig& config() const noexcept { return config_; }
 
  private:
-  static std::array<double, 4> Errors(const Outputs& y, const Outputs& r) noexcept;
+  // The errors of the filtered measurements (reset to y on the first call after Activate).
+  std::array<double, 4> Errors(const Outputs& y, const Outputs& r, double dt_s) noexcept;
   QuadPidConfig config_;
   std::array<double, 4> integral_{}, derivative_{}, last_error_{};
+  std::array<control::LeadLag, 4> filters_{};
   bool primed_ = false;
 };
 

@@ -42,6 +42,8 @@ constexpr rl_param_schema kCommon[] = {
     {"rules", RL_PARAM_NUMBERS, "", -2, 2, 0, nullptr, nullptr,
      "25 consequents (-2 = NL .. 2 = PL), rows de = PL..NL, columns e = NL..PL, as Table 5.1 prints; default Table 5.1"},
     {"derivative_tau", RL_PARAM_NUMBER, "s", 1e-4, 10, 0.02, nullptr, nullptr, "time constant of the error's filtered differentiator"},
+    {"filter_el", RL_PARAM_NUMBER, "s", 0, 10, 0.02, nullptr, nullptr, "elevation measurement low-pass time constant (0: none)"},
+    {"filter_az", RL_PARAM_NUMBER, "s", 0, 10, 0.05, nullptr, nullptr, "azimuth measurement low-pass time constant (0: none)"},
     {"output", RL_PARAM_STRING, "", 0, 0, 0, "absolute", "absolute|incremental", "PD-type (with trim feedforward) or PI-type u' = K_u Y"},
     {"trim_feedforward", RL_PARAM_BOOL, "", 0, 0, 1, nullptr, nullptr, "add the hover trim u_v*(r_el) to the main input (D21)"},
     {"bumpless_tau", RL_PARAM_NUMBER, "s", 1e-3, 100, 0.5, nullptr, nullptr, "decay of the start-up offset that makes activation bumpless"},
@@ -88,7 +90,7 @@ class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw, FlcCo
       w.Key("type_reduction").String(c.reduction == rotorlab::control::TypeReduction::kKarnikMendel ? "km" : "ekm");
     }
     w.Key("output").String(c.incremental ? "incremental" : "absolute").Key("trim_feedforward").Bool(c.trim_feedforward);
-    w.Key("derivative_tau_s").Number(c.derivative_tau_s).EndObject();
+    w.Key("derivative_tau_s").Number(c.derivative_tau_s).Key("filter_s").BeginObject().Key("el").Number(c.filter_el_s).Key("az").Number(c.filter_az_s).EndObject().EndObject();
     return w.str();
   }
 
@@ -112,6 +114,8 @@ class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw, FlcCo
       c.rules[4 - k / 5][k % 5] = static_cast<uint8_t>(rules[k] + 2.0);
     }
     c.derivative_tau_s = p.Number("derivative_tau");
+    c.filter_el_s = p.Number("filter_el");
+    c.filter_az_s = p.Number("filter_az");
     c.incremental = p.String("output") == "incremental";
     c.trim_feedforward = p.Bool("trim_feedforward");
     c.bumpless_tau_s = p.Number("bumpless_tau");

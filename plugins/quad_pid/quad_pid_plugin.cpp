@@ -20,6 +20,7 @@ constexpr rl_param_schema kSchema[] = {
     {"kd", RL_PARAM_NUMBERS, "", 0, 1e4, 0, nullptr, nullptr, "derivative gains; thesis 0.5, 1.5, 1.5, 1.5"},
     {"integrate_below", RL_PARAM_NUMBERS, "m, rad", 0, 100, 0.3, nullptr, nullptr, "conditional integration thresholds"},
     {"derivative_tau", RL_PARAM_NUMBER, "s", 0, 1, 0.01, nullptr, nullptr, "derivative low-pass time constant"},
+    {"filter", RL_PARAM_NUMBERS, "s", 0, 10, 0, nullptr, nullptr, "measurement low-pass time constants for [z, roll, pitch, yaw] (0: none, the thesis' law)"},
     {"mass", RL_PARAM_NUMBER, "kg", 0.01, 100, 0.68, nullptr, nullptr, "vehicle mass for the gravity feedforward"},
 };
 
@@ -33,7 +34,7 @@ class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, Q
     rotorlab::json::Writer w;
     w.BeginObject().Key("axes").BeginArray().String("z").String("roll").String("pitch").String("yaw").EndArray();
     w.Key("gains").BeginObject().Key("kp").Numbers(c.kp).Key("ki").Numbers(c.ki).Key("kd").Numbers(c.kd).EndObject();
-    w.Key("integrate_below").Numbers(c.integrate_below).Key("derivative_tau_s").Number(c.derivative_tau_s);
+    w.Key("integrate_below").Numbers(c.integrate_below).Key("derivative_tau_s").Number(c.derivative_tau_s).Key("filter_s").Numbers(c.filter_s);
     w.Key("limits").BeginObject().Key("rotor_speed_min").Number(0.0).Key("rotor_speed_max").Number(c.vehicle.max_speed_radps).EndObject();
     w.Key("hover_speed_radps").Number(rotorlab::plants::quadrotor::HoverSpeed(c.vehicle)).EndObject();
     return w.str();
@@ -64,6 +65,7 @@ class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, Q
     four("ki", c.ki);
     four("kd", c.kd);
     four("integrate_below", c.integrate_below);
+    four("filter", c.filter_s);
     c.derivative_tau_s = p.Number("derivative_tau");
     c.vehicle.mass_kg = p.Number("mass");
     c.vehicle.max_speed_radps = rig().u_max[0];  // the rig's rotor-speed limit

@@ -2,9 +2,7 @@
 // sensor model (issue 18 item 10; docs/results.md, "Calm actuators"): over the second half of a
 // step run (experiments/calm_*.toml, in lockstep on the whole stack), the median |Δu| per cycle is
 // at most 0.5 % of the input's range and no cycle is saturated, for every input.
-// Not yet for flc_t1, flc_it2 and quad_pid: their defaults are not calm (docs/results.md has their
-// figures from calm_flc_t1/calm_flc_it2/calm_quad_pid.toml) and need a redesign, not a tweak; they
-// are not listed here rather than listed with a looser bound.
+// All seven shipped controllers, with their shipped deployments' parameters.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -54,7 +52,7 @@ TEST_P(CalmActuator, AtASteadySetpoint) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedControllers, CalmActuator,
-                         ::testing::Values("trms_pid", "pid_c", "lqg", "lmn_hinf"),
+                         ::testing::Values("trms_pid", "pid_c", "lqg", "lmn_hinf", "flc_t1", "flc_it2", "quad_pid"),
                          [](const ::testing::TestParamInfo<std::string>& param) { return param.param; });
 
 }  // namespace

@@ -107,3 +107,31 @@ TEST(Flc, IncrementalFormIntegratesWithinTheLimits) {
   for (int k = 0; k < 10; ++k) u = law.Update({0, 2.0}, {0, 1.0}, 0.01);
   EXPECT_LT(u[0], 1.0);  // and leaves it at once when the error turns: no windup
 }
+
+// The measurement low-passes (filter_el, filter_az): one encoder count (2π/4096 rad) on each
+// output at a steady setpoint reaches the drives spread over several updates, not as one kick.
+TEST(Flc, TheMeasurementFiltersSpreadAnEncoderCountOverUpdates) {
+  constexpr double kCount = 2.0 * M_PI / 4096.0;
+  auto largest_step = [](double filter_el_s, double filter_az_s) {
+    FlcConfig c;
+    c.filter_el_s = filter_el_s;
+    c.filter_az_s = filter_az_s;
+    FlcLaw law(c);
+    const std::array<double, 2> r{0.1, 0.2};
+    law.Activate({0.1, 0.2}, r, {0.0, 0.0});
+    std::array<double, 2> last = law.Update({0.1, 0.2}, r, 0.01);
+    for (int k = 0; k < 200; ++k) last = law.Update({0.1, 0.2}, r, 0.01);  // the bumpless offset decays
+    double largest = 0.0;
+    for (int k = 0; k < 100; ++k) {
+      const auto u = law.Update({0.1 + kCount, 0.2 + kCount}, r, 0.01);
+      largest = std::max({largest, std::abs(u[0] - last[0]), std::abs(u[1] - last[1])});
+      last = u;
+    }
+    return largest;
+  };
+  const FlcConfig defaults;
+  const double raw = largest_step(0.0, 0.0), filtered = largest_step(defaults.filter_el_s, defaults.filter_az_s);
+  std::printf("one count on both outputs: largest |du| per update %.5f unfiltered, %.5f with the default filters\n", raw, filtered);
+  EXPECT_GT(raw, 0.0);
+  EXPECT_LT(filtered, 0.5 * raw);
+}

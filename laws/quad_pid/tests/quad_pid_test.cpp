@@ -152,3 +152,28 @@ TEST(QuadPid, BumplessWhenAirborne) {
   const auto u = law.Update(y, r, 0.005);
   for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(u[i], last[i], 0.05) << i;  // rad/s
 }
+
+// The measurement low-passes (`filter`): a 1 mrad yaw step at hover reaches the rotors spread over
+// several updates, and 0 keeps the thesis' law (the first update takes the whole kick).
+TEST(QuadPid, TheYawFilterSpreadsAMeasurementStepOverUpdates) {
+  auto largest_step = [](double yaw_filter_s) {
+    QuadPidConfig c;
+    c.filter_s = {0.0, 0.0, 0.0, yaw_filter_s};
+    QuadPidLaw law{c};
+    const double hover = rotorlab::plants::quadrotor::HoverSpeed(c.vehicle);
+    const QuadPidLaw::Outputs r{0, 0, 0.5, 0, 0, 0};
+    law.Activate({0, 0, 0.5, 0, 0, 0}, r, {hover, hover, hover, hover});
+    auto last = law.Update({0, 0, 0.5, 0, 0, 0}, r, 0.005);
+    double largest = 0.0;
+    for (int k = 0; k < 40; ++k) {
+      const auto u = law.Update({0, 0, 0.5, 0, 0, 0.001}, r, 0.005);
+      for (size_t i = 0; i < 4; ++i) largest = std::max(largest, std::abs(u[i] - last[i]));
+      last = u;
+    }
+    return largest;
+  };
+  const double raw = largest_step(0.0), filtered = largest_step(0.03);
+  std::printf("1 mrad yaw step: largest rotor step per update %.2f rad/s unfiltered, %.2f with a 30 ms filter\n", raw, filtered);
+  EXPECT_GT(raw, 0.0);
+  EXPECT_LT(filtered, 0.5 * raw);
+}
