@@ -27,6 +27,8 @@ set(ROTORLAB_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/rotorlab/plugins)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RotorlabTargets)
 include(GNUInstallDirs)
+# What install() rules name no component for is the runtime package; the SDK is "dev" (sdk/).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -52,6 +54,7 @@ add_subdirectory(control)
 add_subdirectory(plants)
 add_subdirectory(laws)
 add_subdirectory(plugins)
+add_subdirectory(sdk)
 add_subdirectory(ipc)
 add_subdirectory(config)
 add_subdirectory(protocol)
@@ -59,6 +62,7 @@ add_subdirectory(plugin_host)
 add_subdirectory(daemon)
 add_subdirectory(drivers)
 add_subdirectory(stack)
+add_subdirectory(preflight)
 add_subdirectory(tools)
 add_subdirectory(systemd)
 if(ROTORLAB_BUILD_TESTS)
@@ -109,6 +113,24 @@ file(GLOB ROTORLAB_CONFFILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE
 list(TRANSFORM ROTORLAB_CONFFILES PREPEND /etc/rotorlab/)
 list(JOIN ROTORLAB_CONFFILES "\n" ROTORLAB_CONFFILES_TEXT)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles "${ROTORLAB_CONFFILES_TEXT}\n")
-set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_CURRENT_SOURCE_DIR}/packaging/postinst;${CMAKE_CURRENT_SOURCE_DIR}/packaging/prerm;${CMAKE_CURRENT_SOURCE_DIR}/packaging/postrm;${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA "${CMAKE_CURRENT_SOURCE_DIR}/packaging/postinst;${CMAKE_CURRENT_SOURCE_DIR}/packaging/prerm;${CMAKE_CURRENT_SOURCE_DIR}/packaging/postrm;${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+# Two packages: rotorlab (component "runtime": everything but the SDK) and rotorlab-dev (the
+# controller SDK, sdk/: headers, the static control library, the CMake package, the .pc file).
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME rotorlab)
+set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "${CPACK_PACKAGE_DESCRIPTION_SUMMARY}\n${CPACK_DEBIAN_PACKAGE_DESCRIPTION}")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "${CPACK_DEBIAN_PACKAGE_DEPENDS}")
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME rotorlab-dev)
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION devel)
+set(CPACK_DEBIAN_DEV_PACKAGE_SHLIBDEPS OFF)
+# What a controller built with the SDK compiles and links against (the control library is static).
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "rotorlab (= ${PROJECT_VERSION}), libeigen3-dev, libslicot-dev, liblapack-dev, libblas-dev, libgfortran-12-dev")
+set(CPACK_DEBIAN_DEV_DESCRIPTION "Controller SDK for rotorlab: write your own controller plugins
+The headers of rotorlab's controller plugin ABI (C) and its C++ helpers, the
+static control library the shipped controllers use (c2d, CARE/DARE, LQR,
+Kalman, PID, fuzzy, H-infinity), a CMake package with
+rotorlab_add_controller() and a pkg-config file for plugins written in C.
+`rotorlab controller new` scaffolds a project that builds against it.")
 include(CPack)

@@ -1,5 +1,9 @@
 # The plugin ABI (C header + C++ helper) and one folder per controller plugin.
 rotorlab_library(plugin_api PUBLIC_DEPS rotorlab::common)
+# The C ABI alone (plugin_api.h), for plugins in C: no C++ library behind it.
+add_library(rotorlab_plugin_abi INTERFACE)
+target_include_directories(rotorlab_plugin_abi INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/api/include> $<INSTALL_INTERFACE:include>)
+add_library(rotorlab::plugin_abi ALIAS rotorlab_plugin_abi)
 target_include_directories(rotorlab_plugin_api INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/api/include>)
 
 # rotorlab_plugin(name SOURCES ... DEPS ...): a dlopen-able module librotorlab_<name>.so in
