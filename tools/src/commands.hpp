@@ -47,6 +47,20 @@ int RunCommand(const ConnectOptions& connect, const CommandOptions& command);
 /// `rotorlab design`: exit 0, 1 unknown controller, 3 no such report.
 int RunDesign(const std::string& config_path, const std::string& controller, const std::string& what, bool json);
 
+/// `rotorlab controller new NAME [--dir DIR] [--lang cpp|c] [--plant trms|ce150|quadrotor]`.
+struct ControllerNewOptions {
+  std::string name, dir, lang = "cpp", plant = "trms";
+};
+int RunControllerNew(const ControllerNewOptions& options);
+
+/// `rotorlab controller check LIBRARY --config DEPLOYMENT [--params k=v,...] [--json] ...`.
+struct ControllerCheckOptions {
+  std::string library, config, params, reference, csv;
+  double seconds = 20.0;
+  bool json = false;
+};
+int RunControllerCheck(const ControllerCheckOptions& options);
+
 /// `rotorlab experiment SCENARIO --out DIR` (docs/experiments.md): exit 0 done, 1 the run failed or
 /// lost samples, 2 the scenario or its deployment refused.
 struct ExperimentOptions {

@@ -120,6 +120,25 @@ int main(int argc, char** argv) {
   bool design_surface = false;
   design->add_flag("--surface", design_surface, "the normalized control surface (fuzzy controllers): --report surface");
 
+  // Controllers of one's own (docs/sdk.md): a scaffold, and the offline preflight.
+  auto* controller_cmd = app.add_subcommand("controller", "your own controllers: scaffold a project, check a plugin before it drives a rig");
+  controller_cmd->require_subcommand(1);
+  rotorlab::tools::ControllerNewOptions controller_new;
+  auto* controller_new_cmd = controller_cmd->add_subcommand("new", "scaffold an out-of-tree controller project that builds against the installed SDK");
+  controller_new_cmd->add_option("name", controller_new.name, "the controller's name: [a-z][a-z0-9_]*")->required();
+  controller_new_cmd->add_option("--dir", controller_new.dir, "where to create NAME/ (default: here)");
+  controller_new_cmd->add_option("--lang", controller_new.lang, "cpp (default) or c")->check(CLI::IsMember({"cpp", "c"}));
+  controller_new_cmd->add_option("--plant", controller_new.plant, "trms (default), ce150 or quadrotor")->check(CLI::IsMember({"trms", "ce150", "quadrotor"}));
+  rotorlab::tools::ControllerCheckOptions controller_check;
+  auto* controller_check_cmd = controller_cmd->add_subcommand("check", "offline preflight of a plugin file: ABI, schema, closed loop on the plant model, RT path, linear certificate");
+  controller_check_cmd->add_option("library", controller_check.library, "the plugin file (.so)")->required();
+  controller_check_cmd->add_option("-c,--config", controller_check.config, "the deployment whose rig and plant the check uses")->required();
+  controller_check_cmd->add_option("--params", controller_check.params, "the controller's parameters: k=v,k=v (arrays as [a,b])");
+  controller_check_cmd->add_option("--seconds", controller_check.seconds, "closed-loop duration [s] (default 20)")->check(CLI::Range(0.01, 3600.0));
+  controller_check_cmd->add_option("--reference", controller_check.reference, "the step's reference a,b,... (default: the deployment's)");
+  controller_check_cmd->add_option("--csv", controller_check.csv, "write the closed loop to a CSV file (rotorlab plot reads it)");
+  controller_check_cmd->add_flag("--json", controller_check.json, "print the report as JSON");
+
   // Experiments: the whole stack in lockstep, started and stopped by this process.
   rotorlab::tools::ExperimentOptions experiment;
   bool no_plots = false;
@@ -195,6 +214,8 @@ int main(int argc, char** argv) {
       experiment.plots = !no_plots;
       return rotorlab::tools::RunExperiment(experiment);
     }
+    if (controller_new_cmd->parsed()) return rotorlab::tools::RunControllerNew(controller_new);
+    if (controller_check_cmd->parsed()) return rotorlab::tools::RunControllerCheck(controller_check);
     if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_surface ? "surface" : design_what, design_json);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
     if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
