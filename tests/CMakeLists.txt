@@ -134,6 +134,11 @@ set_tests_properties(integration_web_e2e PROPERTIES FIXTURES_REQUIRED roudi LABE
 add_test(NAME service_units COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/verify_units.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(service_units PROPERTIES LABELS integration TIMEOUT 120)
 
+# The controller SDK from a staged install: headers alone, the scaffold of every language and
+# plant built and checked, deliberately bad plugins refused with the right kind (issue 19).
+add_test(NAME integration_sdk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/sdk_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_sdk PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 900)
+
 # The Debian package (issue 8), built by CPack and checked without installing it.
 add_test(NAME package_deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/package_deb.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(package_deb PROPERTIES LABELS integration TIMEOUT 300)

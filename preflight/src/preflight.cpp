@@ -193,6 +193,19 @@ double Percentile(std::vector<double> v, double p) {
   return v[k];
 }
 
+// "the output az = -2.3 rad left the envelope [-2.25, 2.25]", or nothing.
+std::optional<std::string> OutsideEnvelope(const config::Deployment& d, const plants::Plant& plant, std::span<const double> y) {
+  for (size_t i = 0; i < y.size(); ++i) {
+    const double lo = i < d.rig.output_min.size() ? d.rig.output_min[i] : -INFINITY;
+    const double hi = i < d.rig.output_max.size() ? d.rig.output_max[i] : INFINITY;
+    if (!(y[i] >= lo && y[i] <= hi)) {
+      return "the output " + std::string(plant.output_names()[i]) + " = " + Text(y[i]) + " " + std::string(plant.output_unit(i)) + " left the envelope [" + Text(lo) +
+             ", " + Text(hi) + "]";
+    }
+  }
+  return std::nullopt;
+}
+
 // The output the trim solver's coordinate is (TRMS and CE-150: "el", the quadrotor: "z").
 int TrimOutput(const plants::Plant& plant) {
   const std::string_view want = plant.trim_coordinate() == "altitude" ? "z" : "el";
@@ -450,8 +463,8 @@ Report Run(const Options& o, const GuardHooks& hooks) {
       r_log[i].push_back(r[i]);
     }
     for (size_t i = 0; i < nu; ++i) u_log[i].push_back(u[i]);
-    if (auto why = config::OutsideEnvelope(d.rig, std::span<const double>(y_true.data(), ny))) {
-      findings.Add(FailureKind::kEnvelope, "the plant left the envelope at t = " + Text(t + shape.period_s) + " s: " + *why);
+    if (auto why = OutsideEnvelope(d, *plant, std::span<const double>(y_true.data(), ny))) {
+      findings.Add(FailureKind::kEnvelope, "at t = " + Text(t + shape.period_s) + " s " + *why);
       break;
     }
   }

@@ -28,3 +28,19 @@ grep -qx /etc/rotorlab/trms-sim.toml "$out/control/conffiles"
 dpkg-deb -x "$deb" "$out/root"
 grep -q '^ExecStart=/usr/bin/rotorlabd --config /etc/rotorlab/%i.toml$' "$out/root/usr/lib/systemd/system/rotorlabd@.service"
 "$out/root/usr/bin/rotorlabd" --check-config "$out/root/etc/rotorlab/ce150-lmn.toml"
+
+# The controller SDK is its own package, rotorlab-dev (issue 19); the runtime package has none of it.
+dev=$(ls "$out"/rotorlab-dev_*.deb)
+echo "package: $(basename "$dev"), $(du -h "$dev" | cut -f1)"
+dev_contents=$(dpkg-deb -c "$dev" | awk '{print $6}')
+for f in ./usr/include/rotorlab/plugin_api.h ./usr/include/rotorlab/plugin.hpp ./usr/include/rotorlab/control/riccati.hpp \
+         ./usr/lib/librotorlab_control.a ./usr/lib/cmake/rotorlab/rotorlabConfig.cmake ./usr/lib/cmake/rotorlab/rotorlabController.cmake \
+         ./usr/lib/pkgconfig/rotorlab-plugin.pc; do
+  grep -qx "$f" <<< "$dev_contents" || { echo "rotorlab-dev: missing $f"; exit 1; }
+done
+dev_depends=$(dpkg-deb -f "$dev" Depends)
+echo "rotorlab-dev Depends: $dev_depends"
+version=$(dpkg-deb -f "$deb" Version)
+for d in "rotorlab (= $version)" libeigen3-dev libslicot-dev; do grep -qF "$d" <<< "$dev_depends" || { echo "rotorlab-dev: no dependency on $d"; exit 1; }; done
+if grep -q '^\./usr/include/' <<< "$contents"; then echo "the runtime package carries SDK headers"; exit 1; fi
+grep -qx ./usr/bin/rotorlab-preflight <<< "$contents" || { echo "missing ./usr/bin/rotorlab-preflight"; exit 1; }

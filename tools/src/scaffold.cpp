@@ -93,8 +93,9 @@ constexpr const char* kLawHpp = R"TPL(#pragma once
 // (T_lead s + 1)/(T_lag s + 1) that cancels its motor's lag (T_lead = 0: none, Tustin-discretized):
 //   u = u_trim + lead(mix * pid(e)) + offset,  clipped to the rig's limits,
 // with conditional integration (an output's integrator holds while an input it drives is at a
-// limit) and a bumpless start (the offset makes the first output the last command and decays
-// over bumpless_tau_s). Rig: @PLANT@ (outputs @OUTPUTS@; inputs @INPUTS@).
+// limit) and a bumpless start: an output that alone drives an input seeds its integrator with the
+// last command; for the other inputs an offset makes the first output the last command and decays
+// over bumpless_tau_s. Rig: @PLANT@ (outputs @OUTPUTS@; inputs @INPUTS@).
 // Realtime-safe: Activate and Update touch fixed arrays only.
 
 #include <algorithm>
@@ -144,6 +145,25 @@ class Law {
       rate_[j] += a * (raw_rate - rate_[j]);
       last_y_[j] = y[j];
       v[j] = g_.kp[j] * e[j] + g_.ki[j] * integral_[j] - g_.kd[j] * rate_[j];
+    }
+    if (!primed_) {
+      // Bumpless: an output that alone drives one input (and only it) takes the last command into
+      // its integrator, so that nothing decays away; the offset covers the other inputs.
+      for (std::size_t i = 0; i < kInputs; ++i) {
+        std::size_t driver = kOutputs, drivers = 0, driven = 0;
+        for (std::size_t j = 0; j < kOutputs; ++j) {
+          if (kMix[i][j] != 0.0) {
+            driver = j;
+            ++drivers;
+          }
+        }
+        if (drivers != 1 || g_.ki[driver] == 0.0) continue;
+        for (std::size_t k = 0; k < kInputs; ++k) driven += kMix[k][driver] != 0.0 ? 1 : 0;
+        if (driven != 1) continue;
+        const double wanted = (offset_[i] - g_.u_trim[i]) / kMix[i][driver];  // offset_ holds u_last until now
+        integral_[driver] = (wanted - (v[driver] - g_.ki[driver] * integral_[driver])) / g_.ki[driver];
+        v[driver] = wanted;
+      }
     }
     std::array<bool, kInputs> at_limit{};
     for (std::size_t i = 0; i < kInputs; ++i) {
@@ -346,8 +366,9 @@ constexpr const char* kPluginC = R"TPL(/* @NAME@: a rotorlab controller plugin i
  * A PID per output on the error r - y, its derivative on the measurement through a first-order
  * low-pass, mixed into the inputs, each through a lead (T_lead s + 1)/(T_lag s + 1) that cancels
  * its motor's lag (T_lead = 0: none): u = u_trim + lead(mix * pid(e)) + offset, clipped to the
- * rig's limits; conditional integration; a bumpless start (the offset makes the first output the last
- * command and decays over 1 s). Rig: @PLANT@ (outputs @OUTPUTS@; inputs @INPUTS@).
+ * rig's limits; conditional integration; a bumpless start (integrators seeded with the last
+ * command, or an offset that makes the first output the last command and decays over 1 s).
+ * Rig: @PLANT@ (outputs @OUTPUTS@; inputs @INPUTS@).
  * Realtime-safe: activate and update touch the instance only; create and configure allocate. */
 #include <math.h>
 #include <stdio.h>
@@ -461,6 +482,25 @@ static rl_status update(rl_instance* s, const rl_update_in* in, rl_update_out* o
     s->rate[j] += a * (raw_rate - s->rate[j]);
     s->last_y[j] = in->y[j];
     v[j] = s->kp[j] * e[j] + s->ki[j] * s->integral[j] - s->kd[j] * s->rate[j];
+  }
+  if (!s->primed) {
+    /* Bumpless: an output that alone drives one input (and only it) takes the last command into
+     * its integrator, so that nothing decays away; the offset covers the other inputs. */
+    for (int i = 0; i < NU; ++i) {
+      int driver = -1, drivers = 0, driven = 0;
+      for (int j = 0; j < NY; ++j) {
+        if (kMix[i][j] != 0.0) {
+          driver = j;
+          ++drivers;
+        }
+      }
+      if (drivers != 1 || s->ki[driver] == 0.0) continue;
+      for (int k = 0; k < NU; ++k) driven += kMix[k][driver] != 0.0;
+      if (driven != 1) continue;
+      const double wanted = (s->offset[i] - s->trim[i]) / kMix[i][driver]; /* offset holds u_last until now */
+      s->integral[driver] = (wanted - (v[driver] - s->ki[driver] * s->integral[driver])) / s->ki[driver];
+      v[driver] = wanted;
+    }
   }
   for (int i = 0; i < NU; ++i) {
     double mixed = 0.0;

@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# ctest `sdk` (issue 19, docs/sdk.md): the controller SDK as a lab user meets it, from a staged
+# install (`cmake --install --component dev`), never the build tree:
+#   1. every installed header compiles alone against the stage and Eigen (the C header as C too),
+#      and pkg-config reports the project's version;
+#   2. `rotorlab controller new` for each language and plant builds against the stage unchanged,
+#      its own unit test passes, and `rotorlab controller check` passes it on the plant's
+#      deployment (--json, the fields scripts rely on);
+#   3. deliberately bad plugins written against the installed C header alone are each refused
+#      with the right failure kind, and the same source without a defect passes.
+# Usage: sdk_test.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+for tool in cmake cc c++ pkg-config python3; do command -v "$tool" > /dev/null || { echo "skipped: $tool is not installed"; exit 77; }; done
+build=$(cd "$1" && pwd)
+src=$(cd "$2" && pwd)
+work=$(mktemp -d /tmp/rotorlab-sdk-XXXXXX)
+trap 'rm -rf "$work"' EXIT
+stage=$work/stage
+rotorlab=$build/bin/rotorlab
+fail() { echo "FAIL: $*"; exit 1; }
+
+cmake --install "$build" --prefix "$stage" --component dev > "$work/install.log"
+version=$(sed -n 's/^project(rotorlab VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
+
+# 1. Self-contained headers: each alone, with only the stage and Eigen on the include path.
+count=0
+while IFS= read -r header; do
+  rel=${header#"$stage/include/"}
+  printf '#include <%s>\nint main() { return 0; }\n' "$rel" > "$work/one.cpp"
+  c++ -std=c++20 -fsyntax-only -Wall -Wextra -Werror -I "$stage/include" -isystem /usr/include/eigen3 "$work/one.cpp" 2> "$work/one.err" || { cat "$work/one.err"; fail "$rel does not compile alone"; }
+  count=$((count + 1))
+done < <(find "$stage/include" -type f \( -name '*.hpp' -o -name '*.h' \) | sort)
+printf '#include <rotorlab/plugin_api.h>\nint main(void) { return 0; }\n' > "$work/one.c"
+cc -std=c11 -fsyntax-only -Wall -Wextra -Werror $(PKG_CONFIG_PATH=$stage/lib/pkgconfig pkg-config --cflags rotorlab-plugin) "$work/one.c" || fail "plugin_api.h is not C"
+pc_version=$(PKG_CONFIG_PATH=$stage/lib/pkgconfig pkg-config --modversion rotorlab-plugin)
+[ "$pc_version" = "$version" ] || fail "rotorlab-plugin.pc says $pc_version, the project is $version"
+# No installed header may name a header the SDK does not install.
+if grep -rhoE '#include [<"]rotorlab/[^>"]+' "$stage/include" | sed -E 's/#include [<"]//' | sort -u | while read -r inc; do [ -f "$stage/include/$inc" ] || echo "$inc"; done | grep .; then
+  fail "installed headers include headers the SDK does not install"
+fi
+echo "headers: $count installed, each compiles alone; rotorlab-plugin.pc $pc_version"
+
+# The check's verdict from its --json: passed, and the failure kinds.
+verdict() {
+  python3 - "$1" << 'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+for key in ("passed", "failures", "update_time_us", "closed_loop", "step", "rt_path", "plugin"):
+    assert key in r, f"--json has no {key}"
+for key in ("p50", "p99", "max"):
+    assert key in r["update_time_us"], f"update_time_us has no {key}"
+assert "spectral_radius" in r["closed_loop"] and "margins" in r["closed_loop"]
+print(("passed" if r["passed"] else "failed") + " " + ",".join(sorted({f["kind"] for f in r["failures"]})))
+PY
+}
+
+# 2. The scaffold, every language and plant, against the stage alone.
+for spec in "cpp trms trms-sim" "c trms trms-sim" "cpp ce150 ce150-lmn" "c ce150 ce150-lmn" "cpp quadrotor quad-pid" "c quadrotor quad-pid"; do
+  set -- $spec
+  name=my_${2}_$1
+  "$rotorlab" controller new "$name" --dir "$work/projects" --lang "$1" --plant "$2" > /dev/null
+  project=$work/projects/$name
+  for f in CMakeLists.txt README.md deployment-snippet.toml; do [ -f "$project/$f" ] || fail "$name: no $f"; done
+  cmake -S "$project" -B "$project/build" -DCMAKE_PREFIX_PATH="$stage" > "$work/$name.cmake.log" 2>&1 || { tail -30 "$work/$name.cmake.log"; fail "$name: cmake"; }
+  cmake --build "$project/build" > "$work/$name.build.log" 2>&1 || { tail -30 "$work/$name.build.log"; fail "$name: build"; }
+  ctest --test-dir "$project/build" --output-on-failure > "$work/$name.test.log" 2>&1 || { cat "$work/$name.test.log"; fail "$name: its unit test"; }
+  lib=$project/build/librotorlab_$name.so
+  [ -f "$lib" ] || fail "$name: no $lib"
+  if ! "$rotorlab" controller check "$lib" --config "$src/config/$3.toml" --json > "$work/$name.json"; then
+    cat "$work/$name.json"
+    fail "$name: controller check refused the scaffold"
+  fi
+  echo "scaffold $name: built against the stage, its test passed, controller check: $(verdict "$work/$name.json")"
+done
+# Hot-swapped into a running rig: the whole stack in lockstep (`rotorlab experiment`), `pid` first,
+# the scaffold from 8 s, loaded from a plugin directory beside the shipped plugins.
+mkdir -p "$work/plugins"
+cp "$build"/lib/rotorlab/plugins/*.so "$work/plugins/"
+cp "$work/projects/my_trms_cpp/build/librotorlab_my_trms_cpp.so" "$work/plugins/"
+sed "s|^\[executive\]$|[executive]\nplugin_dir = \"$work/plugins\"|" "$src/config/trms-sim.toml" > "$work/rig.toml"
+cat "$work/projects/my_trms_cpp/deployment-snippet.toml" >> "$work/rig.toml"
+cat > "$work/swap.toml" << TOML
+[experiment]
+title = "the scaffold hot-swapped in"
+config = "$work/rig.toml"
+controller = "pid"
+duration_s = 20.0
+seed = 3
+
+[[reference]]
+t = 0.0
+value = [0.2, 0.3]
+
+[[swap]]
+t = 8.0
+controller = "my_trms_cpp"
+TOML
+"$rotorlab" experiment "$work/swap.toml" --out "$work/swap" -q --no-plots > "$work/swap.log" 2>&1 || { cat "$work/swap.log"; fail "the experiment with the swap"; }
+python3 - "$work/swap" << 'PY' || fail "the swap to the scaffold"
+import csv, json, sys
+m = json.load(open(sys.argv[1] + "/metrics.json"))
+changes = m["controllers"]
+swaps = [c for c in changes if c["controller"] == "my_trms_cpp"]
+assert swaps, f"no swap to my_trms_cpp in {changes}"
+assert changes[-1]["controller"] == "my_trms_cpp" and len(swaps) == 1, f"not kept (a rollback?): {changes}"
+rows = list(csv.DictReader(open(sys.argv[1] + "/data.csv")))
+assert rows[-1]["controller"] == "my_trms_cpp", rows[-1]["controller"]
+after = [r for r in rows if float(r["t_s"]) >= 8.0]
+az = max(abs(float(r["y_true_az"]) - 0.2) for r in after[-1000:])
+el = max(abs(float(r["y_true_el"]) - 0.3) for r in after[-1000:])
+assert az < 0.02 and el < 0.02, f"not holding the reference in the last second: |e_az| {az:.4f}, |e_el| {el:.4f}"
+print(f"hot swap: pid -> my_trms_cpp at {swaps[0].get('t_s')} s, the last second within {max(az, el):.4f} rad of the reference")
+PY
+
+# The scaffold refuses to overwrite, and a bad name.
+if "$rotorlab" controller new my_trms_cpp --dir "$work/projects" > /dev/null 2>&1; then fail "controller new overwrote a project"; fi
+if "$rotorlab" controller new Bad-Name --dir "$work/projects" > /dev/null 2>&1; then fail "controller new took the name Bad-Name"; fi
+
+# 3. Bad plugins, against the installed C header alone.
+cflags=$(PKG_CONFIG_PATH=$stage/lib/pkgconfig pkg-config --cflags rotorlab-plugin)
+for case in GOOD: ALLOC:allocation LOCK:lock SLEEP:time NAN_OUT:non_finite SEGV:crash HANG:hang POSITIVE:unstable ABI:abi; do
+  defect=${case%%:*}
+  want=${case#*:}
+  lib=$work/bad/librotorlab_bad_$defect.so
+  mkdir -p "$work/bad"
+  # shellcheck disable=SC2086
+  cc -std=c11 -O2 -fPIC -shared -Wall -Wextra -Werror -DDEFECT="$defect" $cflags -o "$lib" "$src/tests/sdk/bad_plugin.c" -lm -lpthread
+  set +e
+  # 2 s: every defect shows within it (the late ones start at 1 s), and SLEEP sleeps 2 ms per update.
+  "$rotorlab" controller check "$lib" --config "$src/config/trms-sim.toml" --seconds 2 --json > "$work/bad_$defect.json"
+  rc=$?
+  set -e
+  got=$(verdict "$work/bad_$defect.json")
+  if [ -z "$want" ]; then
+    [ "$rc" = 0 ] && [ "$got" = "passed " ] || fail "the defect-free plugin was refused: $got (exit $rc)"
+  else
+    [ "$rc" = 1 ] || fail "$defect: exit $rc, expected 1"
+    grep -qw -- "$want" <<< "${got#failed }" || fail "$defect: refused with '$got', expected kind $want"
+  fi
+  echo "bad plugin $defect: exit $rc, $got"
+done
+echo "PASSED"
