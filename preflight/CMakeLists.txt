@@ -8,7 +8,7 @@ target_include_directories(rotorlab_preflight PRIVATE src)
 
 add_executable(rotorlab-preflight src/main.cpp src/rt_path_guard.cpp)
 target_include_directories(rotorlab-preflight PRIVATE src)
-target_link_libraries(rotorlab-preflight PRIVATE rotorlab::preflight CLI11::CLI11 ${CMAKE_DL_LIBS})
+target_link_libraries(rotorlab-preflight PRIVATE rotorlab::preflight rotorlab::rt CLI11::CLI11 ${CMAKE_DL_LIBS})
 rotorlab_target_defaults(rotorlab-preflight)
 install(TARGETS rotorlab-preflight RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

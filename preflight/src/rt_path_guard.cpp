@@ -7,16 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
-// glibc's allocator entry points (exported for interposers like this one). The locks are found
-// with dlsym(RTLD_NEXT) once, before main: glibc's own internal calls bypass these definitions,
-// so resolving them cannot recurse.
-extern "C" {
-void* __libc_malloc(size_t);
-void __libc_free(void*);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-}
+// The allocator forwards to glibc's own entry points; the locks are found with dlsym(RTLD_NEXT)
+// once, before main: glibc's internal calls bypass these definitions, so resolving cannot recurse.
+#include "rotorlab/common/libc_allocator.hpp"
 
 namespace {
 
