@@ -226,6 +226,11 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.executive.rollback_window_ms = exec.Number("rollback_window_ms", 2000.0, 0.0, 600000.0, "ms");
   exec.Finish();
 
+  Section plugins = top.Table("plugins");
+  d.plugins.line = plugins.line();
+  d.plugins.dirs = plugins.Strings("dirs", std::vector<std::string>{kUserPluginDir}, 16);
+  plugins.Finish();
+
   Section safety = top.Table("safety");
   d.safety.line = safety.line();
   d.safety.stale_fault_ms = safety.Number("stale_fault_ms", std::max(250.0, d.executive.sensor_timeout_ms), d.executive.sensor_timeout_ms, 600000.0, "ms");

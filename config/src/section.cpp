@@ -156,6 +156,25 @@ std::vector<double> Section::Numbers(const std::string& key, std::optional<std::
   return out;
 }
 
+std::vector<std::string> Section::Strings(const std::string& key, std::optional<std::vector<std::string>> fallback, size_t max_len) {
+  const toml::node* node = Lookup(key);
+  const std::string expected = "an array of at most " + std::to_string(max_len) + " non-empty strings";
+  if (node == nullptr) {
+    if (!fallback) Fail(key, "missing; expected " + expected);
+    return *fallback;
+  }
+  const toml::array* arr = node->as_array();
+  if (arr == nullptr) FailAt(*node, key, "expected " + expected + ", got " + Describe(*node));
+  std::vector<std::string> out;
+  for (const toml::node& el : *arr) {
+    const auto v = el.value<std::string>();
+    if (!el.is_string() || !v || v->empty()) FailAt(el, key, "expected " + expected + ", found element " + Describe(el));
+    out.push_back(*v);
+  }
+  if (out.size() > max_len) FailAt(*node, key, "expected " + expected + ", got " + std::to_string(out.size()));
+  return out;
+}
+
 Section Section::Table(const std::string& key) {
   const toml::node* node = Lookup(key);
   if (node != nullptr && !node->is_table()) FailAt(*node, key, "expected a table, got " + Describe(*node));

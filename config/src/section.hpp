@@ -29,6 +29,8 @@ class Section {
   std::string String(const std::string& key, std::optional<std::string> fallback, const std::vector<std::string>& choices = {});
   std::string Identifier(const std::string& key, std::optional<std::string> fallback);
   std::vector<double> Numbers(const std::string& key, std::optional<std::vector<double>> fallback, size_t min_len, size_t max_len);
+  /// An array of non-empty strings, at most max_len of them.
+  std::vector<std::string> Strings(const std::string& key, std::optional<std::vector<std::string>> fallback, size_t max_len);
   Section Table(const std::string& key);
   /// An array of tables ([[a.b]]); empty if absent.
   std::vector<Section> TableArray(const std::string& key);

@@ -307,3 +307,15 @@ TEST(Deployment, SafetyCommandsAuditAndIdentity) {
   EXPECT_TRUE(defaults.commands.dds);
   EXPECT_TRUE(defaults.dds.identity.empty());
 }
+
+// [plugins] dirs: where lab users' own plugins are searched after the shipped directory.
+TEST(Deployment, PluginDirsDefaultToTheUsersDirectoryAndAreChecked) {
+  EXPECT_EQ(ParseDeployment(kMinimal, "test.toml").plugins.dirs, (std::vector<std::string>{"/var/lib/rotorlab/plugins"}));
+  const Deployment d = ParseDeployment(std::string(kMinimal) + "[plugins]\ndirs = [\"/home/lab/plugins\", \"/opt/more\"]\n", "test.toml");
+  EXPECT_EQ(d.plugins.dirs, (std::vector<std::string>{"/home/lab/plugins", "/opt/more"}));
+  EXPECT_TRUE(ParseDeployment(std::string(kMinimal) + "[plugins]\ndirs = []\n", "test.toml").plugins.dirs.empty());
+  const std::string empty = ErrorOf(std::string(kMinimal) + "[plugins]\ndirs = [\"\"]\n").what();
+  EXPECT_NE(empty.find("key 'plugins.dirs': expected an array of at most 16 non-empty strings"), std::string::npos) << empty;
+  const std::string number = ErrorOf(std::string(kMinimal) + "[plugins]\ndirs = [3]\n").what();
+  EXPECT_NE(number.find("key 'plugins.dirs'"), std::string::npos) << number;
+}

@@ -4,8 +4,8 @@
 
 namespace rotorlab::daemon {
 
-ControllerStore::ControllerStore(const config::Deployment& deployment, host::RigShape rig, const std::string& plugin_dir)
-    : rig_(std::move(rig)), loader_(std::make_unique<host::PluginLoader>(plugin_dir)) {
+ControllerStore::ControllerStore(const config::Deployment& deployment, host::RigShape rig, const std::vector<std::string>& plugin_dirs)
+    : rig_(std::move(rig)), loader_(std::make_unique<host::PluginLoader>(plugin_dirs)) {
   for (const auto& c : deployment.controllers) history_[c.name].push_back(c.params);
 }
 

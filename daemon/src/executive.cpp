@@ -50,10 +50,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   supervisor_ = SafetySupervisor(LimitsOf(config_, rig_.n_y));
 
   // The controllers first: a plugin that does not load stops the daemon before it connects.
-  std::string plugin_dir = options_.plugin_dir;
-  if (plugin_dir.empty()) plugin_dir = config_.executive.plugin_dir;
-  if (plugin_dir.empty()) plugin_dir = host::DefaultPluginDir();
-  store_ = std::make_unique<ControllerStore>(config_, rig_, plugin_dir);
+  store_ = std::make_unique<ControllerStore>(config_, rig_, host::PluginSearchPath(config_, options_.plugin_dir));
   const config::ControllerConfig* active = config_.FindController(config_.rig.controller);
   host::ControllerInstance* initial = store_->Create(*active);
   const uint32_t initial_slot = names_.Assign(active->name);

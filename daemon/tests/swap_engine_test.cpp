@@ -64,7 +64,7 @@ plugin = "trms_pid"
 // One engine with everything it talks to, driven cycle by cycle as the control loop drives it.
 struct Bench {
   explicit Bench(const std::string& plugin_dir, const std::string& initial = "hold")
-      : deployment(Controllers()), store(deployment, Trms(), plugin_dir), port(mailbox, events, {}) {
+      : deployment(Controllers()), store(deployment, Trms(), {plugin_dir}), port(mailbox, events, {}) {
     SafetyLimits limits;
     limits.n_y = 2;
     supervisor = SafetySupervisor(limits);

@@ -12,7 +12,7 @@ std::vector<CheckedController> CheckDeployment(const config::Deployment& deploym
   const auto plant = plants::MakeDeploymentPlant(d);
   plants::ResolveEnvelope(d, *plant);  // references outside the rig's envelope are refused here, too
   const RigShape rig = RigShapeOf(d, *plant);
-  PluginLoader loader(!plugin_dir.empty() ? plugin_dir : !d.executive.plugin_dir.empty() ? d.executive.plugin_dir : DefaultPluginDir());
+  PluginLoader loader(PluginSearchPath(d, plugin_dir));
   std::vector<std::string> names = controllers;
   if (names.empty()) {
     for (const auto& c : d.controllers) names.push_back(c.name);

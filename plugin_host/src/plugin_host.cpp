@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <filesystem>
@@ -112,7 +113,16 @@ PluginLibrary::~PluginLibrary() {
   if (handle_ != nullptr) dlclose(handle_);
 }
 
-PluginLoader::PluginLoader(std::string plugin_dir) : plugin_dir_(std::move(plugin_dir)) {
+std::vector<std::string> PluginSearchPath(const config::Deployment& d, const std::string& override_dir) {
+  std::vector<std::string> dirs{!override_dir.empty() ? override_dir : !d.executive.plugin_dir.empty() ? d.executive.plugin_dir : DefaultPluginDir()};
+  for (const std::string& dir : d.plugins.dirs) {
+    if (std::find(dirs.begin(), dirs.end(), dir) == dirs.end()) dirs.push_back(dir);
+  }
+  return dirs;
+}
+
+PluginLoader::PluginLoader(std::vector<std::string> plugin_dirs) : plugin_dirs_(std::move(plugin_dirs)) {
+  if (plugin_dirs_.empty()) throw std::runtime_error("no plugin directory");
   std::string templ = "/tmp/rotorlabd-plugins-XXXXXX";
   if (mkdtemp(templ.data()) == nullptr) throw std::runtime_error("cannot create a private plugin directory under /tmp");
   private_dir_ = templ;
@@ -126,11 +136,18 @@ PluginLoader::~PluginLoader() {
 std::shared_ptr<PluginLibrary> PluginLoader::Load(const std::string& plugin_name) {
   // A plugin is named, never given as a path, so nothing outside the plugin directory loads.
   if (!IsPluginName(plugin_name)) throw std::runtime_error("plugin name '" + plugin_name + "' is not of [a-z0-9_-]");
-  const std::string source = (std::filesystem::path(plugin_dir_) / ("librotorlab_" + plugin_name + ".so")).string();
+  const std::string file = "librotorlab_" + plugin_name + ".so";
+  std::string source, searched;
   struct stat st {};
-  if (stat(source.c_str(), &st) != 0) {
-    throw std::runtime_error("plugin '" + plugin_name + "': no file " + source + " (plugin directory " + plugin_dir_ + ")");
+  for (const std::string& dir : plugin_dirs_) {
+    const std::string candidate = (std::filesystem::path(dir) / file).string();
+    if (stat(candidate.c_str(), &st) == 0) {
+      source = candidate;
+      break;
+    }
+    searched += (searched.empty() ? "" : ", ") + dir;
   }
+  if (source.empty()) throw std::runtime_error("plugin '" + plugin_name + "': no file " + file + " in " + searched);
   const int64_t mtime_ns = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
   Entry& entry = cache_[plugin_name];
   if (auto cached = entry.library.lock(); cached && entry.mtime_ns == mtime_ns && entry.size == static_cast<uint64_t>(st.st_size)) {

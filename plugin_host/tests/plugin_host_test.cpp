@@ -141,3 +141,34 @@ TEST(PluginHost, EveryShippedSchemaIsWhatConfigureAccepts) {
     EXPECT_THROW(ControllerInstance(library, *rig, Config(plugin, {{"kp_typo", 1.0, 1}})), std::runtime_error) << plugin;
   }
 }
+
+// The search path: the first directory that has the file wins; a missing plugin names them all.
+TEST(PluginHost, ASearchPathLoadsFromTheFirstDirectoryThatHasThePlugin) {
+  namespace fs = std::filesystem;
+  char templ[] = "/tmp/rotorlab-plugin-path-XXXXXX";
+  const std::string root = mkdtemp(templ), first = root + "/first", second = root + "/second";
+  fs::create_directories(first);
+  fs::create_directories(second);
+  fs::copy_file(std::string(ROTORLAB_PLUGIN_DIR) + "/librotorlab_pid_c.so", second + "/librotorlab_mine.so");
+  fs::copy_file(std::string(ROTORLAB_PLUGIN_DIR) + "/librotorlab_trms_pid.so", first + "/librotorlab_both.so");
+  fs::copy_file(std::string(ROTORLAB_PLUGIN_DIR) + "/librotorlab_pid_c.so", second + "/librotorlab_both.so");
+  PluginLoader loader(std::vector<std::string>{first, second});
+  EXPECT_STREQ(loader.Load("mine")->table().name, "pid_c") << "found in the second directory";
+  EXPECT_STREQ(loader.Load("both")->table().name, "trms_pid") << "the first directory wins";
+  try {
+    (void)loader.Load("absent");
+    ADD_FAILURE() << "loaded a plugin that is nowhere";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no file librotorlab_absent.so in " + first + ", " + second), std::string::npos) << e.what();
+  }
+  fs::remove_all(root);
+}
+
+TEST(PluginHost, TheSearchPathIsTheOverrideOrTheExecutivesDirectoryThenTheUsers) {
+  rotorlab::config::Deployment d;
+  d.plugins.dirs = {"/var/lib/rotorlab/plugins", "/opt/lab"};
+  EXPECT_EQ(rotorlab::host::PluginSearchPath(d).front(), rotorlab::host::DefaultPluginDir());
+  d.executive.plugin_dir = "/opt/lab";
+  EXPECT_EQ(rotorlab::host::PluginSearchPath(d), (std::vector<std::string>{"/opt/lab", "/var/lib/rotorlab/plugins"})) << "duplicates dropped";
+  EXPECT_EQ(rotorlab::host::PluginSearchPath(d, "/tmp/p"), (std::vector<std::string>{"/tmp/p", "/var/lib/rotorlab/plugins", "/opt/lab"}));
+}

@@ -73,12 +73,11 @@ for spec in "cpp trms trms-sim" "c trms trms-sim" "cpp ce150 ce150-lmn" "c ce150
   echo "scaffold $name: built against the stage, its test passed, controller check: $(verdict "$work/$name.json")"
 done
 # Hot-swapped into a running rig: the whole stack in lockstep (`rotorlab experiment`), `pid` first,
-# the scaffold from 8 s, loaded from a plugin directory beside the shipped plugins.
-mkdir -p "$work/plugins"
-cp "$build"/lib/rotorlab/plugins/*.so "$work/plugins/"
-cp "$work/projects/my_trms_cpp/build/librotorlab_my_trms_cpp.so" "$work/plugins/"
-sed "s|^\[executive\]$|[executive]\nplugin_dir = \"$work/plugins\"|" "$src/config/trms-sim.toml" > "$work/rig.toml"
-cat "$work/projects/my_trms_cpp/deployment-snippet.toml" >> "$work/rig.toml"
+# the scaffold from 8 s, found on the deployment's [plugins] dirs (the shipped plugins stay where
+# they are).
+mkdir -p "$work/userplugins"
+cp "$work/projects/my_trms_cpp/build/librotorlab_my_trms_cpp.so" "$work/userplugins/"
+{ cat "$src/config/trms-sim.toml"; printf '\n[plugins]\ndirs = ["%s"]\n\n' "$work/userplugins"; cat "$work/projects/my_trms_cpp/deployment-snippet.toml"; } > "$work/rig.toml"
 cat > "$work/swap.toml" << TOML
 [experiment]
 title = "the scaffold hot-swapped in"

@@ -264,6 +264,9 @@ for u in iox-roudi.service rotorlab-sim@trms-sim.service rotorlabd@trms-sim.serv
   [ "$(inside systemctl is-enabled "$u")" = enabled ] || fail "$u is not enabled"
 done
 echo "units active and enabled: iox-roudi, rotorlab-sim@trms-sim, rotorlabd@trms-sim"
+plugins_dir=$(inside stat -c '%U:%G %a' /var/lib/rotorlab/plugins || true)
+[ "$plugins_dir" = "root:rotorlab-operators 2775" ] || fail "/var/lib/rotorlab/plugins is '$plugins_dir', expected root:rotorlab-operators 2775"
+echo "users' plugin directory: /var/lib/rotorlab/plugins, $plugins_dir"
 # READY=1 came with the first good cycle: systemd's "Started" follows the daemon's "RT thread:"
 # line (logged before its first cycle), and the "first good cycle" line is the same moment (two
 # sources that journald orders only to within a millisecond or so; integration_service proves the

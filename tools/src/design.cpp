@@ -22,7 +22,7 @@ int RunDesign(const std::string& config_path, const std::string& controller, con
   }
   const auto plant = plants::MakeDeploymentPlant(d);
   const host::RigShape rig = host::RigShapeOf(d, *plant);
-  host::PluginLoader loader(d.executive.plugin_dir.empty() ? host::DefaultPluginDir() : d.executive.plugin_dir);
+  host::PluginLoader loader(host::PluginSearchPath(d));
   const host::ControllerInstance instance(loader.Load(c->plugin), rig, *c);
   const std::string report = instance.Describe(what);
   if (report.empty()) {

@@ -615,13 +615,9 @@ int main(void) {
 }
 )TPL";
 
-constexpr const char* kSnippet = R"TPL(# Add this to a deployment (a copy of @DEPLOYMENT@, say), and point the executive at the
-# directory that holds librotorlab_@NAME@.so (rotorlab swap loads it from there):
-#
-#   [executive]
-#   plugin_dir = "/path/to/@NAME@/build"
-#
-# Then, before it drives the rig:
+constexpr const char* kSnippet = R"TPL(# Add this to a deployment (a copy of @DEPLOYMENT@, say), and put librotorlab_@NAME@.so where
+# the deployment's [plugins] dirs look, by default /var/lib/rotorlab/plugins (docs/sdk.md).
+# Before it drives the rig:
 #   rotorlab controller check build/librotorlab_@NAME@.so --config YOUR_DEPLOYMENT.toml
 [controllers.@NAME@]
 plugin = "@NAME@"
@@ -654,7 +650,10 @@ the real-time path watched, the linear certificate):
 
     rotorlab controller check build/librotorlab_@NAME@.so --config /etc/rotorlab/@DEPLOYMENT@
 
-Then add `deployment-snippet.toml` to your deployment and swap it in on the running rig:
+Then copy `build/librotorlab_@NAME@.so` where your deployment's `[plugins] dirs` look (by
+default `/var/lib/rotorlab/plugins`, writable by the `rotorlab-operators` group), add
+`deployment-snippet.toml` to the deployment, restart its daemon once, and swap it in on the
+running rig:
 
     rotorlab swap @NAME@ -c YOUR_DEPLOYMENT.toml
 

@@ -78,6 +78,14 @@ struct ExecutiveConfig {
   double rollback_window_ms = 2000.0; ///< how long a swapped-out controller stays warm
 };
 
+/// Where lab users' own plugins live (docs/sdk.md): searched after executive.plugin_dir, in order,
+/// for a `plugin = "NAME"` the shipped directory does not have.
+inline constexpr const char* kUserPluginDir = "/var/lib/rotorlab/plugins";
+struct PluginsConfig {
+  std::vector<std::string> dirs{kUserPluginDir};
+  int line = 0;
+};
+
 struct RtConfig {
   int priority = 80;          ///< SCHED_FIFO priority of the RT thread
   int cpu = -1;               ///< CPU of the RT thread; −1 = not pinned
@@ -195,6 +203,7 @@ struct Deployment {
   std::string path;
   std::string hash;  ///< FNV-1a 64 of the file's bytes, hex
   RigConfig rig;
+  PluginsConfig plugins;
   ExecutiveConfig executive;
   RtConfig rt;
   SimConfig sim;

@@ -19,9 +19,9 @@ namespace rotorlab::daemon {
 
 class ControllerStore {
  public:
-  /// `plugin_dir`: where plugins are loaded from. Each configured controller's history starts with
-  /// its [controllers.NAME.params].
-  ControllerStore(const config::Deployment& deployment, host::RigShape rig, const std::string& plugin_dir);
+  /// `plugin_dirs`: the search path plugins are loaded from (host::PluginSearchPath). Each
+  /// configured controller's history starts with its [controllers.NAME.params].
+  ControllerStore(const config::Deployment& deployment, host::RigShape rig, const std::vector<std::string>& plugin_dirs);
 
   /// Load (a rebuilt file is a new library), create and configure an instance of `cfg` with its
   /// newest parameters. @throws what the plugin host throws.

@@ -55,18 +55,20 @@ class PluginLibrary {
   const rl_plugin* table_ = nullptr;
 };
 
-/// Loads libraries by plugin name from one directory, reusing an unchanged file's library.
+/// Loads libraries by plugin name from a search path of directories (the first that has
+/// librotorlab_<name>.so wins), reusing an unchanged file's library.
 class PluginLoader {
  public:
   /// @throws std::runtime_error if the private directory cannot be created.
-  explicit PluginLoader(std::string plugin_dir);
+  explicit PluginLoader(std::vector<std::string> plugin_dirs);
+  explicit PluginLoader(std::string plugin_dir) : PluginLoader(std::vector<std::string>{std::move(plugin_dir)}) {}
   ~PluginLoader();
   PluginLoader(const PluginLoader&) = delete;
   PluginLoader& operator=(const PluginLoader&) = delete;
 
   /// @throws std::runtime_error (bad name, missing file, dlopen, symbols, ABI).
   std::shared_ptr<PluginLibrary> Load(const std::string& plugin_name);
-  [[nodiscard]] const std::string& plugin_dir() const noexcept { return plugin_dir_; }
+  [[nodiscard]] const std::vector<std::string>& plugin_dirs() const noexcept { return plugin_dirs_; }
 
  private:
   struct Entry {
@@ -74,7 +76,7 @@ class PluginLoader {
     uint64_t size = 0;
     std::weak_ptr<PluginLibrary> library;
   };
-  std::string plugin_dir_;
+  std::vector<std::string> plugin_dirs_;
   std::string private_dir_;
   std::map<std::string, Entry> cache_;
 };
@@ -137,5 +139,9 @@ class ControllerInstance {
 
 /// Default plugin directory: <dir of this executable>/../lib/rotorlab/plugins.
 std::string DefaultPluginDir();
+
+/// Where a deployment's plugins are searched, in order: `override_dir` (a program's --plugin-dir),
+/// else executive.plugin_dir, else DefaultPluginDir(); then [plugins] dirs. Duplicates dropped.
+std::vector<std::string> PluginSearchPath(const config::Deployment& deployment, const std::string& override_dir = "");
 
 }  // namespace rotorlab::host
