@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   bool json = false;
   app.add_option("library", o.library, "the plugin file (.so)")->required();
   app.add_option("-c,--config", o.deployment, "the deployment whose rig and plant the check uses")->required();
-  app.add_option("--params", params, "k=v,k=v (arrays as [a,b])");
+  app.add_option("--controller", o.controller, "start from this [controllers.NAME]'s parameters of the deployment");
+  app.add_option("--params", params, "k=v,k=v (arrays as [a,b]), over --controller's");
   app.add_option("--seconds", o.seconds, "closed-loop duration [s]")->check(CLI::Range(0.01, 3600.0));
   app.add_option("--reference", o.reference, "the step's reference, one value per output")->delimiter(',');
   app.add_option("--hang-ms", o.hang_ms, "a call longer than this is a hang [ms]")->check(CLI::Range(1.0, 60000.0));

@@ -354,7 +354,19 @@ Report Run(const Options& o, const GuardHooks& hooks) {
   config::ControllerConfig cc;
   cc.name = report.name;
   cc.plugin = report.name;
-  cc.params = o.params;
+  if (!o.controller.empty()) {
+    const config::ControllerConfig* from = d.FindController(o.controller);
+    if (from == nullptr) {
+      findings.Add(FailureKind::kConfigure, "the deployment has no [controllers." + o.controller + "]");
+      return report;
+    }
+    cc.params = from->params;
+  }
+  for (const Setting& p : o.params) {  // --params over the controller's
+    auto same = std::find_if(cc.params.begin(), cc.params.end(), [&p](const Setting& q) { return q.key == p.key; });
+    if (same != cc.params.end()) *same = p;
+    else cc.params.push_back(p);
+  }
 
   const std::string private_dir = (std::filesystem::temp_directory_path() / ("rotorlab-preflight-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(private_dir);

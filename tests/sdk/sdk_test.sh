@@ -138,4 +138,15 @@ for case in GOOD: ALLOC:allocation LOCK:lock SLEEP:time NAN_OUT:non_finite SEGV:
   fi
   echo "bad plugin $defect: exit $rc, $got"
 done
+# The shipped quadrotor PID, by the deployment's controllers: the shipped gains pass, the thesis'
+# (whose yaw loop limit-cycles with the 30 ms motor lag: laws/quad_pid/tests) are found unstable.
+quad_plugin=$build/lib/rotorlab/plugins/librotorlab_quad_pid.so
+"$rotorlab" controller check "$quad_plugin" --config "$src/config/quad-pid.toml" --controller pid --json > "$work/quad_pid.json" || fail "quad_pid as pid refused: $(verdict "$work/quad_pid.json")"
+set +e
+"$rotorlab" controller check "$quad_plugin" --config "$src/config/quad-pid.toml" --controller pid_thesis --json > "$work/quad_thesis.json"
+rc=$?
+set -e
+got=$(verdict "$work/quad_thesis.json")
+[ "$rc" = 1 ] && grep -qw unstable <<< "${got#failed }" || fail "the thesis' quadrotor gains: exit $rc, $got (expected unstable)"
+echo "quad_pid: the shipped gains pass; the thesis' gains: $got"
 echo "PASSED"

@@ -55,7 +55,7 @@ int RunControllerNew(const ControllerNewOptions& options);
 
 /// `rotorlab controller check LIBRARY --config DEPLOYMENT [--params k=v,...] [--json] ...`.
 struct ControllerCheckOptions {
-  std::string library, config, params, reference, csv;
+  std::string library, config, controller, params, reference, csv;
   double seconds = 20.0;
   bool json = false;
 };

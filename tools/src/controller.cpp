@@ -59,6 +59,7 @@ int RunControllerNew(const ControllerNewOptions& o) {
 
 int RunControllerCheck(const ControllerCheckOptions& o) {
   std::vector<std::string> args{PreflightProgram(), o.library, "--config", o.config, "--seconds", std::to_string(o.seconds)};
+  if (!o.controller.empty()) args.insert(args.end(), {"--controller", o.controller});
   if (!o.params.empty()) args.insert(args.end(), {"--params", o.params});
   if (!o.reference.empty()) args.insert(args.end(), {"--reference", o.reference});
   if (!o.csv.empty()) args.insert(args.end(), {"--csv", o.csv});

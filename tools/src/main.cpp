@@ -133,7 +133,8 @@ int main(int argc, char** argv) {
   auto* controller_check_cmd = controller_cmd->add_subcommand("check", "offline preflight of a plugin file: ABI, schema, closed loop on the plant model, RT path, linear certificate");
   controller_check_cmd->add_option("library", controller_check.library, "the plugin file (.so)")->required();
   controller_check_cmd->add_option("-c,--config", controller_check.config, "the deployment whose rig and plant the check uses")->required();
-  controller_check_cmd->add_option("--params", controller_check.params, "the controller's parameters: k=v,k=v (arrays as [a,b])");
+  controller_check_cmd->add_option("--controller", controller_check.controller, "start from the parameters of this [controllers.NAME] of the deployment");
+  controller_check_cmd->add_option("--params", controller_check.params, "the controller's parameters: k=v,k=v (arrays as [a,b]), over --controller's");
   controller_check_cmd->add_option("--seconds", controller_check.seconds, "closed-loop duration [s] (default 20)")->check(CLI::Range(0.01, 3600.0));
   controller_check_cmd->add_option("--reference", controller_check.reference, "the step's reference a,b,... (default: the deployment's)");
   controller_check_cmd->add_option("--csv", controller_check.csv, "write the closed loop to a CSV file (rotorlab plot reads it)");

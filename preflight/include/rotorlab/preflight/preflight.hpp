@@ -55,7 +55,8 @@ struct GuardHooks {
 struct Options {
   std::string library;     ///< the plugin file
   std::string deployment;  ///< the deployment file (rig, plant, envelope, rates)
-  std::vector<Setting> params;  ///< the controller's parameters (key=value from --params)
+  std::string controller;       ///< non-empty: start from this [controllers.NAME]'s parameters
+  std::vector<Setting> params;  ///< the controller's parameters (key=value from --params; over the controller's)
   double seconds = 20.0;        ///< closed-loop duration [s]
   std::vector<double> reference;  ///< the step's reference; empty: chosen (docs/sdk.md)
   double hang_ms = 100.0;         ///< a call longer than this is a hang
