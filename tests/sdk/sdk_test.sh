@@ -66,12 +66,17 @@ for spec in "cpp trms trms-sim" "c trms trms-sim" "cpp ce150 ce150-lmn" "c ce150
   ctest --test-dir "$project/build" --output-on-failure > "$work/$name.test.log" 2>&1 || { cat "$work/$name.test.log"; fail "$name: its unit test"; }
   lib=$project/build/librotorlab_$name.so
   [ -f "$lib" ] || fail "$name: no $lib"
-  if ! "$rotorlab" controller check "$lib" --config "$src/config/$3.toml" --json > "$work/$name.json"; then
+  if ! "$rotorlab" controller check "$lib" --config "$src/config/$3.toml" --csv "$work/$name.csv" --json > "$work/$name.json"; then
     cat "$work/$name.json"
     fail "$name: controller check refused the scaffold"
   fi
   echo "scaffold $name: built against the stage, its test passed, controller check: $(verdict "$work/$name.json")"
 done
+# The check's --csv is what `rotorlab plot` draws.
+"$rotorlab" plot "$work/my_trms_cpp.csv" --out "$work/plot" > /dev/null || fail "rotorlab plot of the check's CSV"
+for png in outputs.png inputs.png; do [ -s "$work/plot/$png" ] || fail "no $png from the check's CSV"; done
+head -1 "$work/my_trms_cpp.csv" | grep -qx 't_s,y_az,y_el,r_az,r_el,u_main,u_tail' || fail "the check's CSV header: $(head -1 "$work/my_trms_cpp.csv")"
+echo "the check's CSV: $(($(wc -l < "$work/my_trms_cpp.csv") - 1)) rows, plotted by rotorlab plot"
 # Hot-swapped into a running rig: the whole stack in lockstep (`rotorlab experiment`), `pid` first,
 # the scaffold from 8 s, found on the deployment's [plugins] dirs (the shipped plugins stay where
 # they are).
