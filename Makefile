@@ -36,6 +36,7 @@ bench: build
 	$(BUILD)/bench/bench_plugin_update
 	bench/lqg_synthesis.sh $(BUILD)
 	bench/type_reduction.sh $(BUILD)
+	bench/preflight.sh $(BUILD) 20
 
 # libFuzzer campaigns on the config loader and the command validator (tests/fuzz/run.sh).
 FUZZ_SECONDS ?= 600

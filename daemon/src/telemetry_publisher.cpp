@@ -94,10 +94,17 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   Safety last_safety = Safety::kWaitingForSensor;
   logging::RepeatLimiter transitions(20, std::chrono::seconds(10));
 
+  // Lossless (lockstep experiments): a State written before this writer has matched the
+  // recorder's reader never reaches it, and the recorder may see the writer first (discovery has
+  // two halves). So nothing leaves the ring until a reader has matched (at most 10 s); meanwhile
+  // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills.
+  bool reader_matched = !config_.telemetry.lossless;
+  const auto hold_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   TelemetryRecord rec;
   while (true) {
     const bool rt_done = stop.load() && !stats_.running.load();
-    while (ring_.try_pop(rec)) {
+    if (!reader_matched) reader_matched = rt_done || state_writer_.MatchedReaders() > 0 || std::chrono::steady_clock::now() >= hold_until;
+    while (reader_matched && ring_.try_pop(rec)) {
       if (rec.safety != last_safety) {
         // Transitions are logged here, never on the RT thread; a flapping sensor (an intermittent
         // fault) would otherwise fill the journal, so at most 20 per 10 s, the rest counted.

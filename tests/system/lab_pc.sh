@@ -456,7 +456,10 @@ inside systemd-analyze verify --man=no rotorlab-comedi@trms-comedi.service > "$w
 [ ! -s "$work/verify-comedi.txt" ] || { cat "$work/verify-comedi.txt"; fail "systemd-analyze verify warns about rotorlab-comedi@"; }
 inside systemctl start rotorlab-comedi@trms-comedi.service || true
 wait_until 10 sh -c "[ \"\$(nsenter -t $pid1 -a systemctl is-active rotorlab-comedi@trms-comedi.service)\" != activating ]" || true
-comedi_msg=$(inside journalctl -u rotorlab-comedi@trms-comedi.service -t rotorlab-comedi --no-pager -o cat | head -3 | tr '\n' ' ' || true)
+# journald may take a moment to store what the exited driver wrote: wait for its first line.
+comedi_journal() { inside journalctl -u rotorlab-comedi@trms-comedi.service -t rotorlab-comedi --no-pager -o cat | head -3 | tr '\n' ' ' || true; }
+wait_until 10 sh -c "[ -n \"\$(nsenter -t $pid1 -a journalctl -u rotorlab-comedi@trms-comedi.service -t rotorlab-comedi --no-pager -o cat 2> /dev/null | head -1)\" ]" || true
+comedi_msg=$(comedi_journal)
 inside systemctl stop rotorlab-comedi@trms-comedi.service || true
 inside systemctl reset-failed rotorlab-comedi@trms-comedi.service 2> /dev/null || true
 echo "rotorlab-comedi@trms-comedi: udev rule installed (group iocard, rotorlab a member), unit verified; without a card: ${comedi_msg:-no message}"
