@@ -3,7 +3,7 @@
 # counters; `rotorlab controller check` starts that executable.
 rotorlab_library(preflight SOURCES src/preflight.cpp src/certificate.cpp src/report.cpp
   PUBLIC_DEPS rotorlab::common
-  PRIVATE_DEPS rotorlab::plugin_host rotorlab::plants rotorlab::control rotorlab::config rotorlab::rt rotorlab_sim_core ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE_DEPS rotorlab::protocol rotorlab::plugin_host rotorlab::plants rotorlab::control rotorlab::config rotorlab::rt rotorlab_sim_core ${CMAKE_DL_LIBS} Threads::Threads)
 target_include_directories(rotorlab_preflight PRIVATE src)
 
 add_executable(rotorlab-preflight src/main.cpp src/rt_path_guard.cpp)

@@ -308,12 +308,6 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
 }
 
 namespace {
-// Output i's envelope; ±infinity where the deployment gives none.
-std::pair<double, double> EnvelopeOf(const RigConfig& rig, size_t i) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  return {i < rig.output_min.size() ? rig.output_min[i] : -kInf, i < rig.output_max.size() ? rig.output_max[i] : kInf};
-}
-
 std::string Number(double v) {
   if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
   char buf[32];
@@ -321,6 +315,11 @@ std::string Number(double v) {
   return buf;
 }
 }  // namespace
+
+std::pair<double, double> EnvelopeOf(const RigConfig& rig, size_t i) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  return {i < rig.output_min.size() ? rig.output_min[i] : -kInf, i < rig.output_max.size() ? rig.output_max[i] : kInf};
+}
 
 std::optional<std::string> OutsideEnvelope(const RigConfig& rig, std::span<const double> reference) {
   for (size_t i = 0; i < reference.size(); ++i) {

@@ -1,6 +1,5 @@
 #include "rotorlab/preflight/preflight.hpp"
 
-#include <dlfcn.h>
 #include <pthread.h>
 #include <time.h>
 #include <unistd.h>
@@ -25,6 +24,7 @@
 #include "rotorlab/plants/plant_factory.hpp"
 #include "rotorlab/plugin_api.h"
 #include "rotorlab/rt/crash_guard.hpp"
+#include "rotorlab/rt/latency_histogram.hpp"
 #include "simulator.hpp"
 
 namespace rotorlab::preflight {
@@ -59,77 +59,52 @@ class Findings {
   std::set<FailureKind> seen_;
 };
 
-// The file on its own: loadable, the entry symbol, the table, the schema (nothing called but the
-// entry). Returns false if nothing more can be done with it.
-bool Inspect(const std::string& path, Report& report, Findings& findings) {
+// The file: loaded as rotorlabd loads it (host::PluginLibrary: the copy, dlopen, the entry symbol,
+// the ABI version, the table's size and entries — every refusal an `abi` failure with the host's
+// reason), then its schema, which the host does not judge. nullptr if nothing more can be done.
+std::shared_ptr<host::PluginLibrary> Inspect(const std::string& path, Report& report, Findings& findings) {
   if (!std::filesystem::is_regular_file(path)) {
     findings.Add(FailureKind::kAbi, "no such file: " + path);
-    return false;
+    return nullptr;
   }
-  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) {
-    findings.Add(FailureKind::kAbi, std::string("dlopen failed: ") + dlerror());
-    return false;
+  const std::string private_dir = (std::filesystem::temp_directory_path() / ("rotorlab-preflight-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(private_dir);
+  std::shared_ptr<host::PluginLibrary> library;
+  try {
+    library = std::make_shared<host::PluginLibrary>(path, private_dir, "check");
+  } catch (const std::exception& e) {
+    findings.Add(FailureKind::kAbi, e.what());
   }
-  auto* entry = reinterpret_cast<rl_plugin_entry_fn>(dlsym(handle, RL_PLUGIN_ENTRY_SYMBOL));
-  if (entry == nullptr) {
-    findings.Add(FailureKind::kAbi, std::string("does not export ") + RL_PLUGIN_ENTRY_SYMBOL);
-    dlclose(handle);
-    return false;
-  }
-  const rl_plugin* t = entry();
-  bool usable = t != nullptr;
-  if (t == nullptr) {
-    findings.Add(FailureKind::kAbi, "the entry returned no table");
-  } else {
-    report.abi_version = t->abi_version;
-    report.struct_size = t->struct_size;
-    if (t->abi_version != RL_PLUGIN_ABI_VERSION) {
-      findings.Add(FailureKind::kAbi, "ABI version " + std::to_string(t->abi_version) + ", this rotorlab speaks " + std::to_string(RL_PLUGIN_ABI_VERSION));
-      usable = false;
-    } else if (t->struct_size < sizeof(rl_plugin)) {
-      findings.Add(FailureKind::kAbi, "table of " + std::to_string(t->struct_size) + " bytes, ABI " + std::to_string(RL_PLUGIN_ABI_VERSION) + " has " +
-                                          std::to_string(sizeof(rl_plugin)));
-      usable = false;
-    } else if (!t->create || !t->configure || !t->activate || !t->update || !t->deactivate || !t->destroy) {
-      findings.Add(FailureKind::kAbi, "the table has null entries (create, configure, activate, update, deactivate and destroy are required)");
-      usable = false;
-    } else if ((t->prepare_params == nullptr) != (t->apply_params == nullptr) || (t->prepare_params == nullptr) != (t->release_params == nullptr)) {
-      findings.Add(FailureKind::kAbi, "prepare_params, apply_params and release_params must be all set or all null");
-      usable = false;
-    } else if (t->name == nullptr || t->version == nullptr) {
-      findings.Add(FailureKind::kAbi, "the table has no name or version");
-      usable = false;
+  std::error_code ec;
+  std::filesystem::remove_all(private_dir, ec);  // the copy is mapped (or was refused)
+  if (!library) return nullptr;
+  const rl_plugin& t = library->table();
+  report.abi_version = t.abi_version;
+  report.struct_size = t.struct_size;
+  report.name = t.name;
+  report.version = t.version;
+  report.n_y = t.n_y;
+  report.n_r = t.n_r;
+  report.n_u = t.n_u;
+  report.schema_entries = t.n_schema;
+  std::set<std::string> keys;
+  for (size_t i = 0; t.schema != nullptr && i < t.n_schema; ++i) {
+    const rl_param_schema& s = t.schema[i];
+    const std::string key = s.key != nullptr ? s.key : "";
+    if (key.empty()) findings.Add(FailureKind::kSchema, "entry " + std::to_string(i) + " has no key");
+    else if (!keys.insert(key).second) findings.Add(FailureKind::kSchema, "'" + key + "' is declared twice");
+    if (s.kind == RL_PARAM_NUMBER && !(s.min <= s.default_number && s.default_number <= s.max)) {
+      findings.Add(FailureKind::kSchema, "'" + key + "': default " + Text(s.default_number) + " outside its range [" + Text(s.min) + ", " + Text(s.max) + "]");
     }
-    if (usable) {
-      report.name = t->name;
-      report.version = t->version;
-      report.n_y = t->n_y;
-      report.n_r = t->n_r;
-      report.n_u = t->n_u;
-      report.schema_entries = t->n_schema;
-      if (t->n_schema > 0 && t->schema == nullptr) findings.Add(FailureKind::kSchema, "a schema count without a schema");
-      std::set<std::string> keys;
-      for (size_t i = 0; t->schema != nullptr && i < t->n_schema; ++i) {
-        const rl_param_schema& s = t->schema[i];
-        const std::string key = s.key != nullptr ? s.key : "";
-        if (key.empty()) findings.Add(FailureKind::kSchema, "entry " + std::to_string(i) + " has no key");
-        else if (!keys.insert(key).second) findings.Add(FailureKind::kSchema, "'" + key + "' is declared twice");
-        if (s.kind == RL_PARAM_NUMBER && !(s.min <= s.default_number && s.default_number <= s.max)) {
-          findings.Add(FailureKind::kSchema, "'" + key + "': default " + Text(s.default_number) + " outside its range [" + Text(s.min) + ", " + Text(s.max) + "]");
-        }
-        if (s.kind == RL_PARAM_STRING && s.choices != nullptr && s.default_text != nullptr) {
-          const std::string choices = std::string("|") + s.choices + "|";
-          if (choices.find("|" + std::string(s.default_text) + "|") == std::string::npos) {
-            findings.Add(FailureKind::kSchema, "'" + key + "': default '" + s.default_text + "' is not one of " + s.choices);
-          }
-        }
-        if (s.kind > RL_PARAM_NUMBERS) findings.Add(FailureKind::kSchema, "'" + key + "': unknown kind " + std::to_string(static_cast<int>(s.kind)));
+    if (s.kind == RL_PARAM_STRING && s.choices != nullptr && s.default_text != nullptr) {
+      const std::string choices = std::string("|") + s.choices + "|";
+      if (choices.find("|" + std::string(s.default_text) + "|") == std::string::npos) {
+        findings.Add(FailureKind::kSchema, "'" + key + "': default '" + s.default_text + "' is not one of " + s.choices);
       }
     }
+    if (s.kind > RL_PARAM_NUMBERS) findings.Add(FailureKind::kSchema, "'" + key + "': unknown kind " + std::to_string(static_cast<int>(s.kind)));
   }
-  dlclose(handle);
-  return usable;
+  return library;
 }
 
 // Runs calls to the plugin guarded against crashes, and a watchdog that interrupts a call that
@@ -186,18 +161,10 @@ bool Returned(rt::GuardOutcome outcome, int signal, const std::string& what, dou
   return true;
 }
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))) - (p > 0 ? 1 : 0));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
 // "the output az = -2.3 rad left the envelope [-2.25, 2.25]", or nothing.
 std::optional<std::string> OutsideEnvelope(const config::Deployment& d, const plants::Plant& plant, std::span<const double> y) {
   for (size_t i = 0; i < y.size(); ++i) {
-    const double lo = i < d.rig.output_min.size() ? d.rig.output_min[i] : -INFINITY;
-    const double hi = i < d.rig.output_max.size() ? d.rig.output_max[i] : INFINITY;
+    const auto [lo, hi] = config::EnvelopeOf(d.rig, i);
     if (!(y[i] >= lo && y[i] <= hi)) {
       return "the output " + std::string(plant.output_names()[i]) + " = " + Text(y[i]) + " " + std::string(plant.output_unit(i)) + " left the envelope [" + Text(lo) +
              ", " + Text(hi) + "]";
@@ -216,16 +183,18 @@ int TrimOutput(const plants::Plant& plant) {
 }
 
 // The step's reference: --reference, else the deployment's initial one if it is not all zero,
-// else the rest outputs plus 10 % of each bounded output's envelope span (kept inside it).
+// else the rest outputs plus kDefaultStepOfSpan of each bounded output's envelope span, kept
+// kStepMarginOfSpan inside it.
+constexpr double kDefaultStepOfSpan = 0.10, kStepMarginOfSpan = 0.05;
 std::vector<double> ChooseReference(const Options& o, const config::Deployment& d, const plants::Plant& plant, std::span<const double> y_rest) {
   if (!o.reference.empty()) return o.reference;
   const bool any = std::any_of(d.rig.reference.begin(), d.rig.reference.end(), [](double v) { return v != 0.0; });
   if (any) return d.rig.reference;
   std::vector<double> r(y_rest.begin(), y_rest.end());
   for (size_t i = 0; i < plant.num_outputs(); ++i) {
-    const double lo = i < d.rig.output_min.size() ? d.rig.output_min[i] : -INFINITY;
-    const double hi = i < d.rig.output_max.size() ? d.rig.output_max[i] : INFINITY;
-    if (std::isfinite(lo) && std::isfinite(hi)) r[i] = std::clamp(y_rest[i] + 0.1 * (hi - lo), lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo));
+    const auto [lo, hi] = config::EnvelopeOf(d.rig, i);
+    const double span = hi - lo;
+    if (std::isfinite(span)) r[i] = std::clamp(y_rest[i] + kDefaultStepOfSpan * span, lo + kStepMarginOfSpan * span, hi - kStepMarginOfSpan * span);
   }
   return r;
 }
@@ -331,8 +300,8 @@ Report Run(const Options& o, const GuardHooks& hooks) {
   Report report;
   Findings findings(report);
   report.guard_active = hooks.active;
-  const bool usable = Inspect(o.library, report, findings);
-  if (!usable) return report;
+  const std::shared_ptr<host::PluginLibrary> library = Inspect(o.library, report, findings);
+  if (!library) return report;
 
   config::Deployment d;
   std::unique_ptr<plants::Plant> plant;
@@ -367,17 +336,6 @@ Report Run(const Options& o, const GuardHooks& hooks) {
     if (same != cc.params.end()) *same = p;
     else cc.params.push_back(p);
   }
-
-  const std::string private_dir = (std::filesystem::temp_directory_path() / ("rotorlab-preflight-" + std::to_string(getpid()))).string();
-  std::filesystem::create_directories(private_dir);
-  std::shared_ptr<host::PluginLibrary> library;
-  try {
-    library = std::make_shared<host::PluginLibrary>(o.library, private_dir, "check");
-  } catch (const std::exception& e) {
-    findings.Add(FailureKind::kAbi, e.what());
-    return report;
-  }
-  std::filesystem::remove_all(private_dir);
 
   GuardedCaller caller(o.hang_ms);
   int signal = 0;
@@ -425,9 +383,9 @@ Report Run(const Options& o, const GuardHooks& hooks) {
   if (st != RL_OK) findings.Add(FailureKind::kActivate, "activate returned status " + std::to_string(static_cast<int>(st)));
 
   const auto updates = static_cast<uint64_t>(std::llround(o.seconds / shape.period_s));
-  std::vector<double> times_us, t_log;
+  rt::LatencyHistogram update_times;  // the daemon's own timing statistics (within 6.25 %)
+  std::vector<double> t_log;
   std::vector<std::vector<double>> y_log(ny), r_log(ny), u_log(nu);
-  times_us.reserve(updates);
   report.ran = true;
   bool crashed = false;
   for (uint64_t k = 0; k < updates; ++k) {
@@ -449,7 +407,7 @@ Report Run(const Options& o, const GuardHooks& hooks) {
       break;
     }
     ++report.updates;
-    times_us.push_back(1e-3 * static_cast<double>(t1 - t0));
+    update_times.Record(t1 - t0);
     if (st != RL_OK) {
       findings.Add(FailureKind::kError, "update returned status " + std::to_string(static_cast<int>(st)) + " at t = " + Text(t) + " s");
       break;
@@ -484,9 +442,10 @@ Report Run(const Options& o, const GuardHooks& hooks) {
     inst->Quarantine();
     (void)inst.release();
   }
-  report.update_p50_us = Percentile(times_us, 0.50);
-  report.update_p99_us = Percentile(times_us, 0.99);
-  report.update_max_us = times_us.empty() ? 0.0 : *std::max_element(times_us.begin(), times_us.end());
+  const rt::Percentiles times = update_times.Snapshot();
+  report.update_p50_us = 1e-3 * static_cast<double>(times.p50_ns);
+  report.update_p99_us = 1e-3 * static_cast<double>(times.p99_ns);
+  report.update_max_us = 1e-3 * static_cast<double>(times.max_ns);
   if (report.update_p99_us > report.period_us) {
     findings.Add(FailureKind::kTime, "update p99 " + Text(report.update_p99_us) + " us is beyond the period " + Text(report.period_us) + " us");
   }

@@ -4,6 +4,7 @@
 
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/preflight/preflight.hpp"
+#include "rotorlab/protocol/command.hpp"
 
 namespace rotorlab::preflight {
 namespace {
@@ -89,57 +90,28 @@ std::string ReportText(const Report& r) {
 }
 
 std::vector<Setting> ParseParams(const std::string& text) {
-  std::vector<Setting> out;
-  std::vector<std::string> entries;
-  std::string current;
+  // The command line's syntax onto the one parser of parameter settings (protocol::ParseSets, as
+  // `rotorlab params --set` and the daemon use): top-level commas separate entries, brackets hold
+  // an array's commas.
+  std::string sets;
   int depth = 0;
-  for (char c : text) {  // split on commas outside brackets
-    if (c == '[') ++depth;
-    if (c == ']') --depth;
-    if (c == ',' && depth == 0) {
-      entries.push_back(current);
-      current.clear();
-    } else {
-      current += c;
+  for (char c : text) {
+    if (c == '[') {
+      ++depth;
+    } else if (c == ']') {
+      --depth;
+    } else if (c == ',' && depth == 0) {
+      sets += ';';
+    } else if (c != ' ' || depth == 0) {
+      sets += c;
     }
   }
-  if (!current.empty()) entries.push_back(current);
-  auto number = [](const std::string& s, double& v) {
-    char* end = nullptr;
-    v = std::strtod(s.c_str(), &end);
-    return !s.empty() && end != nullptr && *end == '\0';
-  };
-  for (const std::string& e : entries) {
-    const size_t eq = e.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--params: expected key=value, got '" + e + "'");
-    Setting s;
-    s.key = e.substr(0, eq);
-    const std::string value = e.substr(eq + 1);
-    double v = 0.0;
-    if (value == "true" || value == "false") {
-      s.value = value == "true";
-    } else if (number(value, v)) {
-      s.value = v;
-    } else if (value.size() >= 2 && value.front() == '[' && value.back() == ']') {
-      std::vector<double> values;
-      std::string item;
-      const std::string inner = value.substr(1, value.size() - 2) + ",";
-      for (char c : inner) {
-        if (c == ',') {
-          if (!number(item, v)) throw std::invalid_argument("--params: '" + s.key + "': '" + item + "' is not a number");
-          values.push_back(v);
-          item.clear();
-        } else if (c != ' ') {
-          item += c;
-        }
-      }
-      s.value = values;
-    } else {
-      s.value = value;
-    }
-    out.push_back(std::move(s));
+  if (depth != 0) throw std::invalid_argument("--params: unbalanced brackets in '" + text + "'");
+  try {
+    return protocol::ParseSets(sets);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--params: ") + e.what());
   }
-  return out;
 }
 
 }  // namespace rotorlab::preflight

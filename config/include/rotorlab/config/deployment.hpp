@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <utility>
 #include <string_view>
 #include <string>
 #include <variant>
@@ -224,6 +225,8 @@ struct Deployment {
 /// disturbance names. @throws ConfigError.
 void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const std::string_view> outputs,
                        std::span<const std::string_view> disturbances);
+/// Output i's envelope [lo, hi]; ±infinity where the rig has none.
+std::pair<double, double> EnvelopeOf(const RigConfig& rig, size_t i);
 /// Why `reference` (one value per output) is not inside the rig's envelope, e.g. "reference 1 = 9
 /// is outside the rig's envelope [-0.9, 0.9]"; nullopt when it is (or there is none).
 std::optional<std::string> OutsideEnvelope(const RigConfig& rig, std::span<const double> reference);
