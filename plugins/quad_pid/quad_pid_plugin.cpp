@@ -57,15 +57,11 @@ class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, Q
   static QuadPidLaw::Outputs Outputs(const double* v) noexcept { return {v[0], v[1], v[2], v[3], v[4], v[5]}; }
   QuadPidConfig ReadConfig(ParamSet& p) const override {
     QuadPidConfig c;
-    auto four = [&p](const char* key, std::array<double, 4>& dst) {  // ranges: the schema
-      const auto v = p.Numbers(key, std::vector<double>(dst.begin(), dst.end()), 4);
-      std::copy(v.begin(), v.end(), dst.begin());
-    };
-    four("kp", c.kp);
-    four("ki", c.ki);
-    four("kd", c.kd);
-    four("integrate_below", c.integrate_below);
-    four("filter", c.filter_s);
+    p.Numbers("kp", c.kp);  // four each; ranges from the schema
+    p.Numbers("ki", c.ki);
+    p.Numbers("kd", c.kd);
+    p.Numbers("integrate_below", c.integrate_below);
+    p.Numbers("filter", c.filter_s);
     c.derivative_tau_s = p.Number("derivative_tau");
     c.vehicle.mass_kg = p.Number("mass");
     c.vehicle.max_speed_radps = rig().u_max[0];  // the rig's rotor-speed limit

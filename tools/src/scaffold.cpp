@@ -224,24 +224,18 @@ constexpr rl_param_schema kSchema[] = {
     {"lag", RL_PARAM_NUMBERS, "s", 1e-3, 100, 0, nullptr, nullptr, "lead pole per input"},
 };
 
-std::vector<double> Vector(const auto& a) { return {a.begin(), a.end()}; }
-
 class Controller final : public rotorlab::plugin::Controller {
  public:
   using rotorlab::plugin::Controller::Controller;
 
   void Configure(ParamSet& p) override {
-    @NAME@::Gains g;
-    auto read = [&p](const char* key, auto& dst) {
-      const std::vector<double> v = p.Numbers(key, Vector(dst), dst.size());
-      std::copy(v.begin(), v.end(), dst.begin());
-    };
-    read("kp", g.kp);
-    read("ki", g.ki);
-    read("kd", g.kd);
-    read("u_trim", g.u_trim);
-    read("lead", g.lead_s);
-    read("lag", g.lag_s);
+    @NAME@::Gains g;  // the defaults; each array read must have their length
+    p.Numbers("kp", g.kp);
+    p.Numbers("ki", g.ki);
+    p.Numbers("kd", g.kd);
+    p.Numbers("u_trim", g.u_trim);
+    p.Numbers("lead", g.lead_s);
+    p.Numbers("lag", g.lag_s);
     g.derivative_tau_s = p.Number("derivative_tau");
     law_.emplace(g, rig().u_min, rig().u_max);
   }

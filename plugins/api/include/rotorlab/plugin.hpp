@@ -4,6 +4,7 @@
 // boundary and turn it into a status and a message (docs/architecture.md §3).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -55,6 +56,13 @@ class ParamSet {
   std::vector<double> Numbers(const char* key, const std::vector<double>& fallback, size_t count) {
     const rl_param_schema& d = Declared(key, RL_PARAM_NUMBERS);
     return Numbers(key, fallback, count, d.min, d.max);
+  }
+  /// The declared array `key` into `values`: their current contents are the default, their number
+  /// the required length.
+  template <size_t N>
+  void Numbers(const char* key, std::array<double, N>& values) {
+    const std::vector<double> v = Numbers(key, std::vector<double>(values.begin(), values.end()), N);
+    std::copy(v.begin(), v.end(), values.begin());
   }
   /// The declared boolean `key`.
   bool Bool(const char* key) { return Bool(key, Declared(key, RL_PARAM_BOOL).default_number != 0.0); }
