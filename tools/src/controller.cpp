@@ -2,19 +2,14 @@
 // own process, rotorlab-preflight (beside this program), whose malloc and lock definitions count
 // what a plugin's update does and which a plugin may take down: this side reports that as a crash
 // (or, past the time limit, a hang) in the format asked for.
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <thread>
 
 #include "commands.hpp"
+#include "rotorlab/common/child_process.hpp"
 #include "rotorlab/common/json.hpp"
 #include "scaffold.hpp"
 
@@ -65,34 +60,21 @@ int RunControllerCheck(const ControllerCheckOptions& o) {
   if (!o.csv.empty()) args.insert(args.end(), {"--csv", o.csv});
   if (o.json) args.emplace_back("--json");
   std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    std::fprintf(stderr, "rotorlab controller check: cannot run %s: %s\n", argv[0], std::strerror(errno));
-    _exit(2);
-  }
   // The closed loop runs faster than real time; the certificate adds some seconds per output.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(120.0 + 5.0 * o.seconds);
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      PrintProcessFailure(o.json, "hang", "the check did not finish within " + std::to_string(static_cast<int>(120.0 + 5.0 * o.seconds)) + " s");
-      return 1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (WIFSIGNALED(status)) {
-    PrintProcessFailure(o.json, "crash", std::string("the plugin took the check process down (signal ") + std::to_string(WTERMSIG(status)) + ", " +
-                                             strsignal(WTERMSIG(status)) + ")");
+  const double limit_s = 120.0 + 5.0 * o.seconds;
+  ChildProcess check(args, "", "");  // its report goes straight to our stdout
+  const std::optional<int> status = check.WaitFor(limit_s);  // the destructor kills one that is still running
+  if (!status) {
+    PrintProcessFailure(o.json, "hang", "the check did not finish within " + std::to_string(static_cast<int>(limit_s)) + " s");
     return 1;
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  if (*status == 127) throw std::runtime_error("cannot run " + args[0]);
+  if (*status > 128) {  // rotorlab-preflight itself exits 0, 1 or 2: above 128 is a signal
+    const int signal = *status - 128;
+    PrintProcessFailure(o.json, "crash", "the plugin took the check process down (signal " + std::to_string(signal) + ", " + strsignal(signal) + ")");
+    return 1;
+  }
+  return *status;
 }
 
 }  // namespace rotorlab::tools

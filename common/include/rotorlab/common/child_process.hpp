@@ -23,17 +23,16 @@ namespace rotorlab {
 /// reaps a child that is still running, so that none outlives its owner.
 class ChildProcess {
  public:
-  /// `env`: NAME=value entries added to the child's environment.
+  /// `env`: NAME=value entries added to the child's environment. An empty path leaves that stream
+  /// the parent's (the child writes to the terminal or pipe this process writes to).
   ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
                const std::vector<std::string>& env = {})
       : stdout_path_(stdout_path), stderr_path_(stderr_path) {
     pid_ = fork();
     if (pid_ == 0) {
       for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));  // the child's own copy of env
-      const int out = open(stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(out, STDOUT_FILENO);
-      dup2(err, STDERR_FILENO);
+      if (!stdout_path.empty()) dup2(open(stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), STDOUT_FILENO);
+      if (!stderr_path.empty()) dup2(open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), STDERR_FILENO);
       std::vector<char*> args;
       for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
       args.push_back(nullptr);
