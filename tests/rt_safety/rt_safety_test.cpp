@@ -45,6 +45,7 @@ const std::string kBin = ROTORLAB_BIN_DIR;
 constexpr uint64_t kWarmup = 1000;
 constexpr uint64_t kMeasured = 10000;
 constexpr uint64_t kTraced = 5000;  // cycles under strace, after the guarded ones
+constexpr double kMaxRunS = 240.0;   // a run that hangs ends here; a good one is stopped by the test
 void* volatile g_sink = nullptr;
 double* volatile g_double_sink = nullptr;
 
@@ -100,7 +101,7 @@ GuardOptions Shipped(const std::string& controller) {
 
 // base_config: a file of config/; with options.controller, that controller of it in lockstep
 // (ShippedInLockstep), else the file itself.
-GuardedRun RunGuarded(const std::string& base_config, const std::string& tag, int domain, double duration_s, const GuardOptions& o = {}) {
+GuardedRun RunGuarded(const std::string& base_config, const std::string& tag, int domain, const GuardOptions& o = {}) {
   GuardedRun run;
   const std::string dir = rotorlab::testing::MakeScratchDir("rt-safety-" + tag);
   const std::string rig = "it-rtsafe-" + tag + "-" + std::to_string(getpid());
@@ -116,7 +117,7 @@ GuardedRun RunGuarded(const std::string& base_config, const std::string& tag, in
   }
   rotorlab::daemon::ExecutiveOptions options;
   options.plugin_dir = o.plugin_dir;
-  options.duration_s = duration_s;
+  options.duration_s = kMaxRunS;
   options.dds_domain = domain;
   auto executive = std::make_unique<rotorlab::daemon::Executive>(rotorlab::config::LoadDeployment(config), options);
   ChildProcess sim({kBin + "/rotorlab-sim", "--config", config}, dir + "/sim.out", dir + "/sim.err");
@@ -133,7 +134,13 @@ GuardedRun RunGuarded(const std::string& base_config, const std::string& tag, in
   const uint64_t before_arm = executive->stats().cycle.load();
   rotorlab::testing::ArmMallocGuard(rotorlab::daemon::Executive::kRtThreadName);
   const uint64_t armed_at = executive->stats().cycle.load();
-  WaitForCycle(*executive, armed_at + kMeasured, 60.0);
+  // Until kMeasured cycles have run and the plugin has updated on fresh samples in kMeasured of
+  // them: under load a timer-mode loop sees stale cycles too, which are guarded as well.
+  const auto guard_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while ((executive->stats().cycle.load() < armed_at + kMeasured || executive->stats().sensor_samples.load() < samples_before + kMeasured) &&
+         std::chrono::steady_clock::now() < guard_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   run.counts = rotorlab::testing::DisarmMallocGuard();
   const uint64_t after_disarm = executive->stats().cycle.load();
   run.measured = after_disarm - armed_at;
@@ -155,6 +162,12 @@ GuardedRun RunGuarded(const std::string& base_config, const std::string& tag, in
     run.syscalls = trace.Stop();
     run.traced_cycles = executive->stats().cycle.load() - traced_at;
   }
+  // The run ends when the windows are done, not at a duration: a lossless lockstep loop waits up
+  // to 10 s for a telemetry reader that this test does not have, and a loaded machine is slow to
+  // attach strace. max_s only bounds a run that hangs.
+  rotorlab::protocol::CommandRequest stop;
+  stop.verb = rotorlab::protocol::Verb::kStop;
+  (void)executive->Submit(stop);
   runner.join();
   EXPECT_EQ(exit_code, 0);
   std::string syscalls;
@@ -179,7 +192,7 @@ GuardedRun RunGuarded(const std::string& base_config, const std::string& tag, in
 // A shipped controller's run: every counter zero, system calls only from the allow-list.
 void ExpectRtSafe(const GuardedRun& run) {
   EXPECT_GE(run.measured, kMeasured);
-  EXPECT_GE(run.controlled, run.measured * 9 / 10) << "the plugin must be active, on fresh samples, most of the time";
+  EXPECT_GE(run.controlled, kMeasured) << "the plugin must have updated on fresh samples in " << kMeasured << " guarded cycles";
   rotorlab::testing::ExpectNoAllocationsOrLocks(run.counts, "the RT thread");
   // Memory locked and prefaulted at start: after the warm-up the RT thread takes no page fault.
   rotorlab::testing::ExpectNoPageFaults(run.counts, "the RT thread");
@@ -269,18 +282,18 @@ TEST(MallocGuard, EveryCounterSeesTheNamedThread) {
               static_cast<unsigned long long>(counts.minor_faults), static_cast<unsigned long long>(counts.major_faults));
 }
 
-TEST(RtSafety, TimerModeNoAllocationNoLock) { ExpectRtSafe(RunGuarded("trms-sim.toml", "timer", 44, 19.0)); }
+TEST(RtSafety, TimerModeNoAllocationNoLock) { ExpectRtSafe(RunGuarded("trms-sim.toml", "timer", 44)); }
 
-TEST(RtSafety, LockstepModeNoAllocationNoLock) { ExpectRtSafe(RunGuarded("trms-lockstep.toml", "lockstep", 45, 8.0)); }
+TEST(RtSafety, LockstepModeNoAllocationNoLock) { ExpectRtSafe(RunGuarded("trms-lockstep.toml", "lockstep", 45)); }
 
 // Every shipped controller's update on the stack under the same guard (each in its own process:
 // one iceoryx runtime per process; ctest runs one filter each).
-TEST(RtSafetyShipped, PidC) { ExpectRtSafe(RunGuarded("trms-sim.toml", "pid-c", 47, 14.0, Shipped("pid_c"))); }
-TEST(RtSafetyShipped, Lqg) { ExpectRtSafe(RunGuarded("trms-lqg.toml", "lqg", 47, 14.0, Shipped("lqg"))); }
-TEST(RtSafetyShipped, FlcT1) { ExpectRtSafe(RunGuarded("trms-t1.toml", "flc-t1", 47, 14.0, Shipped("flc_t1"))); }
-TEST(RtSafetyShipped, FlcIt2) { ExpectRtSafe(RunGuarded("trms-it2.toml", "flc-it2", 47, 14.0, Shipped("flc_it2"))); }
-TEST(RtSafetyShipped, LmnHinf) { ExpectRtSafe(RunGuarded("ce150-lmn.toml", "lmn-hinf", 47, 14.0, Shipped("lmn_hinf"))); }
-TEST(RtSafetyShipped, QuadPid) { ExpectRtSafe(RunGuarded("quad-pid.toml", "quad-pid", 47, 14.0, Shipped("pid"))); }  // the quad_pid plugin
+TEST(RtSafetyShipped, PidC) { ExpectRtSafe(RunGuarded("trms-sim.toml", "pid-c", 47, Shipped("pid_c"))); }
+TEST(RtSafetyShipped, Lqg) { ExpectRtSafe(RunGuarded("trms-lqg.toml", "lqg", 47, Shipped("lqg"))); }
+TEST(RtSafetyShipped, FlcT1) { ExpectRtSafe(RunGuarded("trms-t1.toml", "flc-t1", 47, Shipped("flc_t1"))); }
+TEST(RtSafetyShipped, FlcIt2) { ExpectRtSafe(RunGuarded("trms-it2.toml", "flc-it2", 47, Shipped("flc_it2"))); }
+TEST(RtSafetyShipped, LmnHinf) { ExpectRtSafe(RunGuarded("ce150-lmn.toml", "lmn-hinf", 47, Shipped("lmn_hinf"))); }
+TEST(RtSafetyShipped, QuadPid) { ExpectRtSafe(RunGuarded("quad-pid.toml", "quad-pid", 47, Shipped("pid"))); }  // the quad_pid plugin
 
 // The positive control on the stack: the bad_rt test plugin, active on the RT thread, does each
 // forbidden thing every update, and every counter and the system-call trace see it. If the guard
@@ -295,7 +308,7 @@ TEST(RtSafetyPositiveControl, AMisbehavingPluginIsSeenByEveryCounter) {
   o.plugin_dir = plugins;
   o.variant = {{"rig.controller", "\"bad_rt\""}, {"executive.controller_budget_us", "100000.0"}};
   o.append_toml = "[controllers.bad_rt]\nplugin = \"bad_rt\"\n[controllers.bad_rt.params]\nafter = 0\n";
-  const GuardedRun run = RunGuarded("trms-lockstep.toml", "positive", 46, 8.0, o);
+  const GuardedRun run = RunGuarded("trms-lockstep.toml", "positive", 46, o);
   // Once per update, and the counting window's edges cut one or two updates off: 90 % of the cycles.
   const uint64_t most = run.measured * 9 / 10, most_traced = run.traced_cycles * 9 / 10;
   if (rotorlab::testing::MallocGuardActive()) {
