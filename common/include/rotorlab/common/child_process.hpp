@@ -6,14 +6,17 @@
 #include <fcntl.h>
 #include <stdlib.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -28,16 +31,31 @@ class ChildProcess {
   ChildProcess(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
                const std::vector<std::string>& env = {})
       : stdout_path_(stdout_path), stderr_path_(stderr_path) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));  // the child's own copy of env
-      if (!stdout_path.empty()) dup2(open(stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), STDOUT_FILENO);
-      if (!stderr_path.empty()) dup2(open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), STDERR_FILENO);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      _exit(127);
+    // posix_spawn, not fork: the daemon spawns its swap preflight beside a running RT thread, and
+    // a fork would mark every page of the process copy-on-write (page faults on the RT thread).
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    std::vector<char*> envp;
+    for (char** e = environ; *e != nullptr; ++e) {  // less those that env sets again
+      const std::string_view entry(*e);
+      const bool replaced = std::any_of(env.begin(), env.end(), [&](const std::string& mine) {
+        const size_t eq = mine.find('=');
+        return entry.size() > eq && entry.compare(0, eq + 1, mine, 0, eq + 1) == 0;
+      });
+      if (!replaced) envp.push_back(*e);
+    }
+    for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (!stdout_path.empty()) posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (!stderr_path.empty()) posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int error = posix_spawnp(&pid_, args[0], &actions, nullptr, args.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (error != 0) {  // as a shell reports a program it cannot run
+      pid_ = -1;
+      exit_status_ = 127;
     }
   }
   ~ChildProcess() {
@@ -50,7 +68,9 @@ class ChildProcess {
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
-  void Signal(int sig) const { kill(pid_, sig); }
+  void Signal(int sig) const {
+    if (pid_ > 0) kill(pid_, sig);
+  }
 
   /// The exit status (WEXITSTATUS, or 128 + signal) if it exits within timeout_s.
   std::optional<int> WaitFor(double timeout_s) {
