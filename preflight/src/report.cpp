@@ -92,14 +92,16 @@ std::string ReportText(const Report& r) {
 std::vector<Setting> ParseParams(const std::string& text) {
   // The command line's syntax onto the one parser of parameter settings (protocol::ParseSets, as
   // `rotorlab params --set` and the daemon use): top-level commas separate entries, brackets hold
-  // an array's commas.
+  // an array's commas (and stay: "[0.5]" is an array of one).
   std::string sets;
   int depth = 0;
   for (char c : text) {
     if (c == '[') {
       ++depth;
+      sets += c;
     } else if (c == ']') {
       --depth;
+      sets += c;
     } else if (c == ',' && depth == 0) {
       sets += ';';
     } else if (c != ' ' || depth == 0) {

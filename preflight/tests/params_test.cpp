@@ -17,6 +17,15 @@ TEST(Params, EveryKindAndArraysWithCommas) {
   EXPECT_TRUE(ParseParams("").empty());
 }
 
+// The daemon's swap preflight writes a controller's parameters so (daemon::ParamsArgument): an
+// array of one stays an array.
+TEST(Params, AnArrayOfOneInBracketsIsAnArray) {
+  const auto p = ParseParams("operating_points=[0.5],kp=0.5");
+  ASSERT_EQ(p.size(), 2U);
+  EXPECT_EQ(std::get<std::vector<double>>(p[0].value), (std::vector<double>{0.5}));
+  EXPECT_EQ(std::get<double>(p[1].value), 0.5);
+}
+
 TEST(Params, ABadEntryIsNamed) {
   EXPECT_THROW((void)ParseParams("kp"), std::invalid_argument);
   try {

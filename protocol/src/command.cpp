@@ -51,15 +51,18 @@ std::vector<Setting> ParseSets(const std::string& text) {
       } else if (!v.empty() && end == v.c_str() + v.size()) {
         if (!std::isfinite(number)) throw std::invalid_argument("parameter '" + s.key + "': not a finite number");
         s.value = number;
-      } else if (v.find(',') != std::string::npos) {
+      } else if (v.find(',') != std::string::npos || (v.size() >= 2 && v.front() == '[' && v.back() == ']')) {
+        // "a,b,c", or in brackets, which also writes an array of one: "[0.5]".
+        const bool bracketed = v.front() == '[' && v.back() == ']';
         std::vector<double> numbers;
-        std::istringstream list(v);
+        std::istringstream list(bracketed ? v.substr(1, v.size() - 2) : v);
         for (std::string cell; std::getline(list, cell, ',');) {
           char* e = nullptr;
           const double x = std::strtod(cell.c_str(), &e);
           if (cell.empty() || e != cell.c_str() + cell.size() || !std::isfinite(x)) throw std::invalid_argument("parameter '" + s.key + "': bad number list");
           numbers.push_back(x);
         }
+        if (numbers.empty()) throw std::invalid_argument("parameter '" + s.key + "': an empty number list");
         s.value = numbers;
       } else {
         s.value = v;

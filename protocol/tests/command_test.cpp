@@ -140,3 +140,17 @@ TEST(CommandValidation, StampsAtTheEndsOfInt64AreRefusedNotOverflowed) {
 
 }  // namespace
 }  // namespace rotorlab::protocol
+
+// `rotorlab params --set` and the swap preflight's --params: a list with commas is an array, and
+// brackets write one of any length, one included.
+TEST(ParseSets, ArraysWithCommasOrInBrackets) {
+  const auto p = rotorlab::protocol::ParseSets("a=1,2;b=[0.5];c=[1,2,3];d=0.5;e=[]x");
+  ASSERT_EQ(p.size(), 5U);
+  EXPECT_EQ(std::get<std::vector<double>>(p[0].value), (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(std::get<std::vector<double>>(p[1].value), (std::vector<double>{0.5}));
+  EXPECT_EQ(std::get<std::vector<double>>(p[2].value), (std::vector<double>{1.0, 2.0, 3.0}));
+  EXPECT_EQ(std::get<double>(p[3].value), 0.5);
+  EXPECT_EQ(std::get<std::string>(p[4].value), "[]x");  // not an array: text
+  EXPECT_THROW((void)rotorlab::protocol::ParseSets("f=[1,x]"), std::invalid_argument);
+  EXPECT_THROW((void)rotorlab::protocol::ParseSets("f=[]"), std::invalid_argument);  // brackets with nothing inside
+}

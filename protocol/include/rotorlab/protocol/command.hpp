@@ -77,7 +77,8 @@ std::optional<CommandOutcome> ValidateCommand(const CommandRequest& request, con
 /// A swap's or shadow's phase in cycles: its value, or the verb's default.
 double ShadowCycles(const CommandRequest& request) noexcept;
 
-/// "key=value" lines (or ';'-separated) into settings: true/false, numbers, "a,b,c" arrays, text.
+/// "key=value" lines (or ';'-separated) into settings: true/false, numbers, "a,b,c" or "[a,b,c]"
+/// arrays (brackets write an array of one: "[0.5]"), text.
 /// @throws std::invalid_argument with the reason.
 std::vector<Setting> ParseSets(const std::string& text);
 
