@@ -90,6 +90,15 @@ void Quadrotor::RestState(std::span<double> x) const noexcept {
   if (params_.ground) x[kZ] = -params_.mass_kg * params_.gravity_mps2 / params_.ground_stiffness_npm;
 }
 
+void Quadrotor::PlaceAt(std::span<const double> y, std::span<double> x) const noexcept {
+  // The outputs are the pose (x, y, z, roll, pitch, yaw), in the order of the first six states.
+  static_assert(kXOut == 0 && kYawOut == 5 && kX == 0 && kYaw == 5 && kXRate == 6 && kYawRate == 11);
+  for (size_t i = 0; i < kNumOutputs; ++i) {
+    x[kX + i] = y[kXOut + i];
+    x[kXRate + i] = 0.0;
+  }
+}
+
 Status<TrimError> Quadrotor::Trim(double coordinate, std::span<double> x, std::span<double> u) const noexcept {
   if (!(coordinate >= 0.0 && std::isfinite(coordinate))) return MakeErr(TrimError::kOutOfRange);
   const double hover = HoverSpeed(params_);

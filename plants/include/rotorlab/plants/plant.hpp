@@ -101,6 +101,16 @@ class Plant {
     }
   }
 
+  /// Move a state `x` (a trim, say) to the outputs `y`: every coordinate an output measures
+  /// directly takes its value, at rest (the stops' coordinates; the quadrotor's pose). The
+  /// swap preflight starts its simulation so from the rig's last measured outputs. Realtime-safe.
+  virtual void PlaceAt(std::span<const double> y, std::span<double> x) const noexcept {
+    for (const MechanicalStop& s : stops()) {
+      x[s.position_state] = y[s.output];
+      x[s.rate_state] = 0.0;
+    }
+  }
+
   /// The input that mainly drives an output (the TRMS elevation: the main rotor), for per-axis
   /// effort figures; −1 when every input acts on it together (the quadrotor's rotors).
   [[nodiscard]] virtual int axis_input(size_t output) const noexcept = 0;

@@ -85,6 +85,7 @@ class Quadrotor final : public NamedPlant<Quadrotor> {
   }
   /// On the floor (the contact spring's equilibrium) with the rotors stopped.
   void RestState(std::span<double> x) const noexcept override;
+  void PlaceAt(std::span<const double> y, std::span<double> x) const noexcept override;
   [[nodiscard]] std::string_view trim_coordinate() const noexcept override { return "altitude"; }
   /// Hover at altitude z* ≥ 0 [m], level, all rotors at Ω_h.
   Status<TrimError> Trim(double coordinate, std::span<double> x, std::span<double> u) const noexcept override;
