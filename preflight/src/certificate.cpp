@@ -115,22 +115,58 @@ LoopMargins Margins(const Loop& l, double period_s, const std::string& name) {
 
 }  // namespace
 
+std::vector<size_t> HankelLags(size_t markov_length) {
+  // Up to 60 lags: the first 20 one by one (fast dynamics), the rest spaced geometrically to the
+  // longest the sequence allows (slow ones: an integrator, a slow filter). A window of 0.12 s at
+  // 1 kHz would see an integrator only as a weak constant, identified badly (docs/sdk.md).
+  constexpr size_t kLags = 60, kDense = 20;
+  if (markov_length < 4) throw std::invalid_argument("too few Markov parameters");
+  const size_t longest = (markov_length - 2) / 2 - 1;  // H1 needs h[2·longest + 2]
+  std::vector<size_t> lags;
+  for (size_t i = 0; i < std::min(kDense, longest + 1); ++i) lags.push_back(i);
+  if (longest + 1 <= kLags) {
+    for (size_t i = lags.size(); i <= longest; ++i) lags.push_back(i);
+    return lags;
+  }
+  const double first = static_cast<double>(kDense), ratio = std::pow(static_cast<double>(longest) / first, 1.0 / static_cast<double>(kLags - kDense - 1));
+  for (size_t i = 0; i < kLags - kDense; ++i) {
+    const auto lag = static_cast<size_t>(std::llround(first * std::pow(ratio, static_cast<double>(i))));
+    if (lag > lags.back() && lag <= longest) lags.push_back(lag);
+  }
+  return lags;
+}
+
 control::StateSpace Realize(const std::vector<MatrixXd>& markov, double sample_time_s, double relative_tolerance) {
-  if (markov.size() < 4) throw std::invalid_argument("too few Markov parameters");
+  // ERA on a Hankel matrix of chosen lags: H0(i, j) = h[r_i + r_j + 1] = C A^(r_i) · A^(r_j) B, so
+  // H0 = O·K and H1(i, j) = h[r_i + r_j + 2] = O·A·K for any lags, and A = S^(-1/2) Uᵀ H1 V S^(-1/2)
+  // as with consecutive ones; lag 0 first makes K's first block B and O's first block C.
+  const std::vector<size_t> lags = HankelLags(markov.size());
   const Eigen::Index nu = markov[0].rows(), ny = markov[0].cols();
-  const Eigen::Index blocks = static_cast<Eigen::Index>((markov.size() - 2) / 2);
+  const auto blocks = static_cast<Eigen::Index>(lags.size());
   MatrixXd H0(blocks * nu, blocks * ny), H1(blocks * nu, blocks * ny);
   for (Eigen::Index i = 0; i < blocks; ++i) {
     for (Eigen::Index j = 0; j < blocks; ++j) {
-      H0.block(i * nu, j * ny, nu, ny) = markov[static_cast<size_t>(i + j + 1)];
-      H1.block(i * nu, j * ny, nu, ny) = markov[static_cast<size_t>(i + j + 2)];
+      const size_t lag = lags[static_cast<size_t>(i)] + lags[static_cast<size_t>(j)];
+      H0.block(i * nu, j * ny, nu, ny) = markov[lag + 1];
+      H1.block(i * nu, j * ny, nu, ny) = markov[lag + 2];
     }
   }
   const Eigen::JacobiSVD<MatrixXd> svd(H0, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& s = svd.singularValues();
   Eigen::Index n = 0;
+  // The order: the singular values above the tolerance that also stand three decades out of the
+  // data's noise. The Markov parameters are differences of two runs of the controller, so
+  // rounding leaves a floor (the median of the smaller half of the values); a mode near it is not
+  // identified but invented, and may come out as a pole outside the unit circle that the
+  // controller does not have (seen on the shipped T-A LQG: seven clean values, then a floor at
+  // 1e-8 that the tolerance alone let in).
   if (s.size() > 0 && s(0) > 0.0) {
-    while (n < s.size() && s(n) > relative_tolerance * s(0)) ++n;
+    constexpr double kAboveFloor = 1e3;
+    std::vector<double> smaller(s.data() + s.size() / 2, s.data() + s.size());
+    std::nth_element(smaller.begin(), smaller.begin() + static_cast<std::ptrdiff_t>(smaller.size() / 2), smaller.end());
+    const double floor = smaller[smaller.size() / 2];
+    const double threshold = std::max(relative_tolerance * s(0), kAboveFloor * floor);
+    while (n < s.size() && s(n) > threshold) ++n;
   }
   control::StateSpace k;
   k.sample_time_s = sample_time_s;

@@ -26,8 +26,13 @@ struct Certificate {
 /// input_names: one per plant input. @throws std::invalid_argument on inconsistent sizes.
 Certificate Certify(const control::StateSpace& plant, const std::vector<Eigen::MatrixXd>& markov, const std::vector<std::string>& input_names);
 
+/// The lags of the Hankel matrix Realize builds from `markov_length` Markov parameters: 0 to 19,
+/// then up to 40 more spaced geometrically to the longest the sequence allows (at most 60).
+std::vector<size_t> HankelLags(size_t markov_length);
+
 /// The ERA realization of `markov` (its order chosen by the Hankel singular values above
-/// `relative_tolerance` of the largest). Exposed for the tests.
+/// `relative_tolerance` of the largest that stand three decades above the data's noise floor).
+/// Exposed for the tests.
 control::StateSpace Realize(const std::vector<Eigen::MatrixXd>& markov, double sample_time_s, double relative_tolerance = 1e-8);
 
 }  // namespace rotorlab::preflight

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("--params", params, "k=v,k=v (arrays as [a,b]), over --controller's");
   app.add_option("--seconds", o.seconds, "closed-loop duration [s]")->check(CLI::Range(0.01, 3600.0));
   app.add_option("--reference", o.reference, "the step's reference, one value per output")->delimiter(',');
+  app.add_option("--from", o.from_outputs, "start at rest at these outputs, one value per output (the daemon's swap preflight: the rig's current state)")->delimiter(',');
   app.add_option("--hang-ms", o.hang_ms, "a call longer than this is a hang [ms]")->check(CLI::Range(1.0, 60000.0));
   app.add_option("--csv", o.csv_path, "write the closed loop (t, true outputs, references, inputs) to this CSV file");
   app.add_flag("--json", json, "print the report as JSON");

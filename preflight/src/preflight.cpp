@@ -30,8 +30,16 @@
 namespace rotorlab::preflight {
 namespace {
 
-// |ρ − 1| below this is a pole on the unit circle: rounding in the identification and the ZOH.
-constexpr double kMarginalTolerance = 1e-6;
+// A closed-loop pole whose growth or decay rate |ln ρ| / T is below this [1/s] (a time constant
+// beyond 200 s) is on the unit circle to the certificate's accuracy: the identification resolves
+// no slower mode from its 3 s of impulse response, and modes no input moves (the quadrotor's x
+// and y) sit there exactly.
+constexpr double kMarginalRatePerS = 0.005;
+// The most time the certificate's identification may take, at the measured update time [s].
+constexpr double kCertificateBudgetS = 30.0;
+// How long the identification's controllers run at the operating point before the impulse, so
+// that their start-up offsets have decayed [s].
+constexpr double kSettleS = 10.0;
 
 int64_t NowNs() noexcept {
   timespec ts{};
@@ -182,6 +190,25 @@ int TrimOutput(const plants::Plant& plant) {
   return -1;
 }
 
+// --from: the simulation starts where the rig is, at rest at its last measured outputs, its
+// actuators at the trim of that point (the rest state where there is none); `seed_u` takes the
+// trim's command, which the candidate is activated with. @throws std::invalid_argument.
+void PlaceAtOutputs(const std::vector<double>& y, const plants::Plant& plant, config::Deployment& d, std::vector<double>& seed_u) {
+  if (y.size() != plant.num_outputs()) throw std::invalid_argument("--from needs " + std::to_string(plant.num_outputs()) + " values, one per output");
+  for (double v : y) {
+    if (!std::isfinite(v)) throw std::invalid_argument("--from: a non-finite output");
+  }
+  std::vector<double> x(plant.num_states()), u(plant.num_inputs());
+  const int trim_out = TrimOutput(plant);
+  if (trim_out >= 0 && plant.Trim(y[static_cast<size_t>(trim_out)], x, u)) {
+    seed_u = u;
+  } else {
+    plant.RestState(x);
+  }
+  plant.PlaceAt(y, x);
+  d.sim.initial_state = x;
+}
+
 // The step's reference: --reference, else the deployment's initial one if it is not all zero,
 // else the rest outputs plus kDefaultStepOfSpan of each bounded output's envelope span, kept
 // kStepMarginOfSpan inside it.
@@ -205,7 +232,7 @@ std::optional<std::vector<Eigen::MatrixXd>> Markov(const std::shared_ptr<host::P
                                                    const config::ControllerConfig& cc, std::span<const double> y_op, std::span<const double> u_op,
                                                    size_t length, GuardedCaller& caller, double hang_ms, Findings& findings, std::string& note) {
   const size_t ny = shape.n_y, nu = shape.n_u;
-  const size_t settle = static_cast<size_t>(std::ceil(10.0 / shape.period_s));  // 10 s: start-up offsets decay
+  const size_t settle = static_cast<size_t>(std::ceil(kSettleS / shape.period_s));
   std::vector<Eigen::MatrixXd> h(length, Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nu), static_cast<Eigen::Index>(ny)));
   for (size_t j = 0; j < ny; ++j) {
     double scale = 1.0;
@@ -306,10 +333,12 @@ Report Run(const Options& o, const GuardHooks& hooks) {
   config::Deployment d;
   std::unique_ptr<plants::Plant> plant;
   std::optional<sim::Simulator> sim;
+  std::vector<double> seed_u;  // the command the rig holds where it starts (--from); empty: the safe output
   try {
     d = config::LoadDeployment(o.deployment);
     plant = plants::MakeDeploymentPlant(d);
     plants::ResolveEnvelope(d, *plant);
+    if (!o.from_outputs.empty()) PlaceAtOutputs(o.from_outputs, *plant, d, seed_u);
     // Lockstep as `rotorlab experiment` runs it: one sample per control period.
     d.sim.rate_hz = d.executive.rate_hz;
     d.sim.step_s = std::min(d.sim.step_s, 1.0 / d.sim.rate_hz);
@@ -373,6 +402,7 @@ Report Run(const Options& o, const GuardHooks& hooks) {
   }
   std::copy(report.reference.begin(), report.reference.end(), r.begin());
   plant->SafeInput(std::span<double>(u.data(), nu));
+  if (seed_u.size() == nu) std::copy(seed_u.begin(), seed_u.end(), u.begin());
   const rl_seed seed{y.data(), r.data(), u.data()};
   rl_status st = RL_OK;
   if (!Returned(caller.Call([&] { st = inst->Activate(seed); }, &signal), signal, "activate", o.hang_ms, findings)) {
@@ -482,8 +512,14 @@ Report Run(const Options& o, const GuardHooks& hooks) {
       control::StateSpace lin = plants::Linearize(*plant, Eigen::Map<const Eigen::VectorXd>(x_op.data(), static_cast<Eigen::Index>(x_op.size())),
                                                   Eigen::Map<const Eigen::VectorXd>(u_op.data(), static_cast<Eigen::Index>(nu)));
       const control::StateSpace discrete = control::C2dZoh(lin, shape.period_s);
-      constexpr size_t kMarkovLength = 122;  // a 60 × 60 block Hankel matrix
-      if (auto h = Markov(library, shape, cc, y_op, u_op, kMarkovLength, caller, o.hang_ms, findings, report.certificate_note)) {
+      // Lags up to 3 s (Realize spaces them), at least a 60 × 60 block Hankel matrix.
+      const size_t kMarkovLength = std::max<size_t>(122, 2 * static_cast<size_t>(std::llround(3.0 / shape.period_s)) + 4);
+      // The identification runs 2 × n_y × (settle + length) updates: a controller too slow to do
+      // that in kCertificateBudgetS (it already failed on time) is not certified.
+      const double identify_s = 2.0 * static_cast<double>(ny) * (kSettleS / shape.period_s + static_cast<double>(kMarkovLength)) * report.update_p50_us * 1e-6;
+      if (identify_s > kCertificateBudgetS) {
+        report.certificate_note = "not certified: identifying the controller would take " + Text(identify_s) + " s of updates";
+      } else if (auto h = Markov(library, shape, cc, y_op, u_op, kMarkovLength, caller, o.hang_ms, findings, report.certificate_note)) {
         std::vector<std::string> inputs;
         for (auto n : plant->input_names()) inputs.emplace_back(n);
         const Certificate c = Certify(discrete, *h, inputs);
@@ -492,12 +528,15 @@ Report Run(const Options& o, const GuardHooks& hooks) {
         report.controller_order = c.controller_order;
         report.margins = c.margins;
         report.certificate_note = "the controller identified from impulses at the trim (ERA, order " + std::to_string(c.controller_order) + "), the plant linearized there (ZOH)";
-        // A pole on the unit circle (to rounding) is a mode no input moves, e.g. the quadrotor's
-        // uncontrolled x and y: marginal, said in the note, not a failure.
-        if (c.spectral_radius > 1.0 + kMarginalTolerance) {
-          findings.Add(FailureKind::kUnstable, "the linear closed loop at the trim has spectral radius " + Text(c.spectral_radius) + " (> 1)");
-        } else if (c.spectral_radius > 1.0 - kMarginalTolerance) {
-          report.certificate_note += "; marginal: a closed-loop pole on the unit circle (a mode the controller does not move)";
+        // A pole on the unit circle (to the accuracy above) is marginal, said in the note, not a
+        // failure. The linearization leaves Coulomb friction and saturation out (docs/models.md),
+        // so a loop that only friction stabilizes is found unstable here: the message says so.
+        const double rate_per_s = std::log(c.spectral_radius) / shape.period_s;
+        if (rate_per_s > kMarginalRatePerS) {
+          findings.Add(FailureKind::kUnstable, "the linear closed loop at the trim (the model without Coulomb friction or saturation) has spectral radius " +
+                                                   Text(c.spectral_radius) + " (> 1): a mode growing at " + Text(rate_per_s) + " 1/s");
+        } else if (rate_per_s > -kMarginalRatePerS) {
+          report.certificate_note += "; marginal: a closed-loop pole on the unit circle to the certificate's accuracy (slower than 200 s, or a mode no input moves)";
         }
       }
     } catch (const std::exception& e) {

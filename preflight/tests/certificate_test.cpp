@@ -3,7 +3,9 @@
 // of x⁺ = 0.9 x + u, y = x under u = −k y are those of L(z) = k / (z − 0.9).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "certificate.hpp"
@@ -74,6 +76,36 @@ TEST(Certificate, TheRealizationReproducesADynamicControllersImpulseResponse) {
   std::sort(magnitudes.begin(), magnitudes.end());
   EXPECT_NEAR(magnitudes[0], 0.95, 1e-8);
   EXPECT_NEAR(magnitudes[1], 1.0, 1e-8) << "the integrator";
+}
+
+// A controller with a slow mode (τ = 20 s at 1 kHz), a fast one and an integrator, its impulse
+// response over 6 s with rounding-sized noise on it, as the preflight measures it: the lags spread
+// over the window (HankelLags) resolve the slow pole, and the noise adds no state of its own.
+TEST(Certificate, SlowModesAreResolvedAndNoiseAddsNoState) {
+  constexpr double T = 1e-3;
+  const double slow = std::exp(-T / 20.0), fast = 0.9;
+  const std::vector<double> poles{1.0, slow, fast}, residues{2e-4, 5e-3, -0.3};
+  std::vector<Eigen::MatrixXd> h(6004, Eigen::MatrixXd::Zero(1, 1));
+  h[0](0, 0) = -1.5;
+  uint64_t state = 12345;  // a fixed LCG: the same "rounding" every run
+  for (size_t k = 1; k < h.size(); ++k) {
+    for (size_t i = 0; i < poles.size(); ++i) h[k](0, 0) += residues[i] * std::pow(poles[i], static_cast<double>(k - 1));
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    h[k](0, 0) += 1e-11 * (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5);
+  }
+  const std::vector<size_t> lags = HankelLags(h.size());
+  EXPECT_EQ(lags.front(), 0U);
+  EXPECT_LE(lags.size(), 60U);
+  EXPECT_GE(2 * lags.back() + 2, 5000U) << "the lags reach across the window";
+  const control::StateSpace r = Realize(h, T);
+  ASSERT_EQ(r.states(), 3) << "the three modes, none from the noise";
+  const Eigen::VectorXcd found = r.A.eigenvalues();
+  std::vector<double> magnitudes;
+  for (Eigen::Index i = 0; i < found.size(); ++i) magnitudes.push_back(std::abs(found(i)));
+  std::sort(magnitudes.begin(), magnitudes.end());
+  EXPECT_NEAR(magnitudes[0], fast, 1e-6);
+  EXPECT_NEAR(magnitudes[1], slow, 1e-7) << "the 20 s mode, |ln z| / T to 10 %: " << std::log(magnitudes[1]) / T;
+  EXPECT_NEAR(magnitudes[2], 1.0, 1e-7) << "the integrator";
 }
 
 }  // namespace

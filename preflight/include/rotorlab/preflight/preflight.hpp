@@ -59,6 +59,7 @@ struct Options {
   std::vector<Setting> params;  ///< the controller's parameters (key=value from --params; over the controller's)
   double seconds = 20.0;        ///< closed-loop duration [s]
   std::vector<double> reference;  ///< the step's reference; empty: chosen (docs/sdk.md)
+  std::vector<double> from_outputs;  ///< start at rest at these outputs (the rig's current state); empty: the deployment's initial state
   double hang_ms = 100.0;         ///< a call longer than this is a hang
   std::string csv_path;           ///< non-empty: the closed loop's t, y (true), r, u per update
 };
