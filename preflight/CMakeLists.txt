@@ -1,7 +1,7 @@
 # The offline preflight of controller plugins (docs/sdk.md): a library (the check, the linear
 # certificate, the report) and the rotorlab-preflight executable that runs it with the RT-path
 # counters; `rotorlab controller check` starts that executable.
-rotorlab_library(preflight SOURCES src/preflight.cpp src/certificate.cpp src/report.cpp
+rotorlab_library(preflight SOURCES src/preflight.cpp src/certificate.cpp src/report.cpp src/process.cpp
   PUBLIC_DEPS rotorlab::common
   PRIVATE_DEPS rotorlab::protocol rotorlab::plugin_host rotorlab::plants rotorlab::control rotorlab::config rotorlab::rt rotorlab_sim_core ${CMAKE_DL_LIBS} Threads::Threads)
 target_include_directories(rotorlab_preflight PRIVATE src)

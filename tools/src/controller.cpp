@@ -9,18 +9,12 @@
 #include <stdexcept>
 
 #include "commands.hpp"
-#include "rotorlab/common/child_process.hpp"
+#include "rotorlab/preflight/process.hpp"
 #include "rotorlab/common/json.hpp"
 #include "scaffold.hpp"
 
 namespace rotorlab::tools {
 namespace {
-
-std::string PreflightProgram() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? "rotorlab-preflight" : (exe.parent_path() / "rotorlab-preflight").string();
-}
 
 void PrintProcessFailure(bool json, const std::string& kind, const std::string& detail) {
   if (json) {
@@ -53,28 +47,20 @@ int RunControllerNew(const ControllerNewOptions& o) {
 }
 
 int RunControllerCheck(const ControllerCheckOptions& o) {
-  std::vector<std::string> args{PreflightProgram(), o.library, "--config", o.config, "--seconds", std::to_string(o.seconds)};
+  std::vector<std::string> args{o.library, "--config", o.config, "--seconds", std::to_string(o.seconds)};
   if (!o.controller.empty()) args.insert(args.end(), {"--controller", o.controller});
   if (!o.params.empty()) args.insert(args.end(), {"--params", o.params});
   if (!o.reference.empty()) args.insert(args.end(), {"--reference", o.reference});
   if (!o.csv.empty()) args.insert(args.end(), {"--csv", o.csv});
   if (o.json) args.emplace_back("--json");
   std::fflush(stdout);
-  // The closed loop runs faster than real time; the certificate adds some seconds per output.
-  const double limit_s = 120.0 + 5.0 * o.seconds;
-  ChildProcess check(args, "", "");  // its report goes straight to our stdout
-  const std::optional<int> status = check.WaitFor(limit_s);  // the destructor kills one that is still running
-  if (!status) {
-    PrintProcessFailure(o.json, "hang", "the check did not finish within " + std::to_string(static_cast<int>(limit_s)) + " s");
-    return 1;
+  const preflight::ProcessEnd end = preflight::RunProcess(args, "", "", preflight::ProcessLimitS(o.seconds));  // its report goes straight to our stdout
+  switch (end.kind) {
+    case preflight::ProcessEnd::Kind::kExited: return end.exit_code;
+    case preflight::ProcessEnd::Kind::kCrash: PrintProcessFailure(o.json, "crash", end.detail); return 1;
+    case preflight::ProcessEnd::Kind::kHang: PrintProcessFailure(o.json, "hang", end.detail); return 1;
   }
-  if (*status == 127) throw std::runtime_error("cannot run " + args[0]);
-  if (*status > 128) {  // rotorlab-preflight itself exits 0, 1 or 2: above 128 is a signal
-    const int signal = *status - 128;
-    PrintProcessFailure(o.json, "crash", "the plugin took the check process down (signal " + std::to_string(signal) + ", " + strsignal(signal) + ")");
-    return 1;
-  }
-  return *status;
+  return 1;
 }
 
 }  // namespace rotorlab::tools
