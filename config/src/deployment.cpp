@@ -231,6 +231,12 @@ Deployment ParseDeployment(const std::string& text, const std::string& source_na
   d.plugins.dirs = plugins.Strings("dirs", std::vector<std::string>{kUserPluginDir}, 16);
   plugins.Finish();
 
+  Section swap = top.Table("swap");
+  d.swap.line = swap.line();
+  d.swap.preflight = swap.Bool("preflight", true);
+  d.swap.preflight_s = swap.Number("preflight_s", 5.0, 0.1, 600.0, "s");
+  swap.Finish();
+
   Section safety = top.Table("safety");
   d.safety.line = safety.line();
   d.safety.stale_fault_ms = safety.Number("stale_fault_ms", std::max(250.0, d.executive.sensor_timeout_ms), d.executive.sensor_timeout_ms, 600000.0, "ms");

@@ -1,12 +1,15 @@
 #include "rotorlab/daemon/command_service.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include "rotorlab/common/json.hpp"
+#include "rotorlab/daemon/swap_preflight.hpp"
 
 namespace rotorlab::daemon {
 namespace {
@@ -59,11 +62,27 @@ bool SameParams(const std::vector<Setting>& a, const std::vector<Setting>& b) {
 
 protocol::CommandOutcome Refused(CommandResult code, std::string why) { return {code, std::move(why), 0, ""}; }
 
+// A swap reply's "preflight" member (docs/cli.md): the verdict, its time and the check's report
+// (left out if the reply would not fit the wire's 8 KiB text).
+void PreflightMembers(json::Writer& w, const PreflightVerdict& v) {
+  w.Key("preflight").BeginObject().Key("passed").Bool(v.passed).Key("ms").Number(v.took_ms).Key("from").String(v.from_rig ? "rig" : "initial");
+  w.Key("reason").String(v.reason);
+  if (!v.report_json.empty() && v.report_json.size() < 6000) w.Key("report").Raw(v.report_json);
+  w.EndObject();
+}
+std::string PreflightJson(const PreflightVerdict& v) {
+  json::Writer w;
+  w.BeginObject();
+  PreflightMembers(w, v);
+  return w.EndObject().str();
+}
+
 }  // namespace
 
 CommandService::CommandService(const config::Deployment& deployment, ControllerStore& store, ControllerNames& names, RtMailbox& mailbox,
-                               RtEventQueue& events, EventLog& log, const LoopStats& stats, const std::atomic<bool>& stopping)
-    : config_(deployment), store_(store), names_(names), mailbox_(mailbox), events_(events), log_(log), stats_(stats), stopping_(stopping) {}
+                               RtEventQueue& events, EventLog& log, const LoopStats& stats, const std::atomic<bool>& stopping, const LatestState& latest)
+    : config_(deployment), store_(store), names_(names), mailbox_(mailbox), events_(events), log_(log), stats_(stats), stopping_(stopping), latest_(latest),
+      deployment_path_(std::filesystem::absolute(deployment.path).string()) {}
 
 FaultView CommandService::fault_view() const {
   std::lock_guard lock(fault_mutex_);
@@ -207,6 +226,38 @@ protocol::CommandOutcome CommandService::SwapOrShadow(const Request& req) {
   const config::ControllerConfig* cfg = config_.FindController(req.target);  // exists: ValidateCommand
   if (req.target == active) return Refused(CommandResult::kRefused, "'" + req.target + "' is already active");
   const double shadow = protocol::ShadowCycles(req);
+  // The preflight first, in a process of its own: a candidate that would crash, hang or destabilise
+  // the rig is refused before the daemon loads it.
+  std::optional<PreflightVerdict> preflight;
+  if (config_.swap.preflight) {
+    PreflightRequest q;
+    q.deployment_path = deployment_path_;
+    q.controller = cfg->name;
+    q.params = store_.history(cfg->name).back();
+    q.from = latest_.Get();
+    q.seconds = config_.swap.preflight_s;
+    struct stat before {}, after {};
+    try {
+      q.library = store_.PluginFile(*cfg);
+    } catch (const std::exception& e) {
+      return Refused(CommandResult::kRefused, e.what());
+    }
+    (void)stat(q.library.c_str(), &before);
+    preflight = RunSwapPreflight(q);
+    (void)stat(q.library.c_str(), &after);
+    log_.Report(preflight->passed ? Severity::kInfo : Severity::kWarning, "preflight", stats_.cycle.load(),
+                fmt::format("'{}' ({}) {} its preflight in {:.0f} ms{}", cfg->name, q.library, preflight->passed ? "passed" : "failed", preflight->took_ms,
+                            preflight->passed ? "" : ": " + preflight->reason));
+    if (!preflight->passed) {
+      auto out = Refused(CommandResult::kRefused, "'" + req.target + "' refused by its preflight (" + fmt::format("{:.0f} ms", preflight->took_ms) + "): " + preflight->reason +
+                                                      "; '" + active + "' keeps running");
+      out.text = PreflightJson(*preflight);
+      return out;
+    }
+    if (before.st_mtim.tv_sec != after.st_mtim.tv_sec || before.st_mtim.tv_nsec != after.st_mtim.tv_nsec || before.st_size != after.st_size) {
+      return Refused(CommandResult::kRefused, q.library + " changed during its preflight: swap again to check the new file");
+    }
+  }
   RtRequest msg;
   // Off the RT thread: load (a rebuilt file is a new library), create, configure, check.
   try {
@@ -221,12 +272,16 @@ protocol::CommandOutcome CommandService::SwapOrShadow(const Request& req) {
   auto out = PostAndWait(msg, shadow / config_.executive.rate_hz, &reply);
   if (out.result == CommandResult::kTimeout) return out;  // the RT thread still owns the candidate
   const uint32_t n_u = store_.rig().n_u;
-  if (msg.shadow_cycles > 0) {
+  if (msg.shadow_cycles > 0 || preflight) {
     json::Writer w;
-    w.BeginObject().Key("shadow_cycles").Unsigned(reply.shadow_cycles);
-    w.Key("max_abs_diff").Numbers(std::span<const double>(reply.max_abs_diff, n_u));
-    w.Key("rms_diff").Numbers(std::span<const double>(reply.rms_diff, n_u)).EndObject();
-    out.text = w.str();
+    w.BeginObject();
+    if (msg.shadow_cycles > 0) {
+      w.Key("shadow_cycles").Unsigned(reply.shadow_cycles);
+      w.Key("max_abs_diff").Numbers(std::span<const double>(reply.max_abs_diff, n_u));
+      w.Key("rms_diff").Numbers(std::span<const double>(reply.rms_diff, n_u));
+    }
+    if (preflight) PreflightMembers(w, *preflight);
+    out.text = w.EndObject().str();
   }
   if (out.result != CommandResult::kOk) {
     out.message = "candidate '" + req.target + "' refused during its shadow phase (" + FaultName(reply.reason) + "); '" + active + "' keeps running";

@@ -78,7 +78,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback, config_.dds.identity);
   event_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Event_desc, ipc::kEventTopic, ipc::TopicQos::kEvent);
   event_log_ = std::make_unique<EventLog>(config_.rig.name, event_writer_.get());
-  service_ = std::make_unique<CommandService>(config_, *store_, names_, mailbox_, events_, *event_log_, stats_, stop_);
+  service_ = std::make_unique<CommandService>(config_, *store_, names_, mailbox_, events_, *event_log_, stats_, stop_, latest_);
   listener_ = std::make_unique<CommandListener>(config_, *dds_, *service_, *event_log_, stats_);
   std::vector<std::string> controller_names;
   for (const auto& c : config_.controllers) controller_names.push_back(c.name);
@@ -92,7 +92,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
     s.events = event_log_->count();
     s.events_dropped = events_.dropped();
     return s;
-  });
+  }, latest_);
 
   std::string transport = config_.dds.loopback ? " (loopback)" : "";
   if (!config_.dds.identity.empty()) transport += ", DDS Security as " + config_.dds.identity;

@@ -22,7 +22,7 @@ const char* SafetyName(Safety s) noexcept {
 
 TelemetryPublisher::TelemetryPublisher(const config::Deployment& deployment, SignalLabels labels, ipc::DdsParticipant& dds, TelemetryRing& ring,
                                        const LoopStats& stats, const LoopTiming& timing, const ControllerNames& names, EventLog& log,
-                                       std::function<StatusSnapshot()> snapshot)
+                                       std::function<StatusSnapshot()> snapshot, LatestState& latest)
     : config_(deployment),
       labels_(std::move(labels)),
       ring_(ring),
@@ -31,6 +31,7 @@ TelemetryPublisher::TelemetryPublisher(const config::Deployment& deployment, Sig
       names_(names),
       log_(log),
       snapshot_(std::move(snapshot)),
+      latest_(latest),
       state_writer_(dds, &rotorlab_msg_State_desc, ipc::kStateTopic, deployment.telemetry.lossless ? ipc::TopicQos::kStateLossless : ipc::TopicQos::kState),
       // Status is the rig's heartbeat: offered deadline twice its period (at most 1 s, see the
       // config's range), so that a monitor requesting ipc::kMonitorDeadlineS matches every rig.
@@ -104,7 +105,9 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   while (true) {
     const bool rt_done = stop.load() && !stats_.running.load();
     if (!reader_matched) reader_matched = rt_done || state_writer_.MatchedReaders() > 0 || std::chrono::steady_clock::now() >= hold_until;
+    bool took = false;
     while (reader_matched && ring_.try_pop(rec)) {
+      if (rec.fresh_cycle > 0) took = true;
       if (rec.safety != last_safety) {
         // Transitions are logged here, never on the RT thread; a flapping sensor (an intermittent
         // fault) would otherwise fill the journal, so at most 20 per 10 s, the rest counted.
@@ -131,6 +134,7 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
       ipc::CopyString(s.controller, names_.Name(rec.controller_slot));
       (void)state_writer_.Write(&s);
     }
+    if (took) latest_.Set(rec);  // the batch's last record; fresh_cycle > 0 for all after the first fresh one
     if (std::chrono::steady_clock::now() >= next_status) {
       PublishStatus("running", start_ns);
       next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);

@@ -133,21 +133,24 @@ PluginLoader::~PluginLoader() {
   std::filesystem::remove_all(private_dir_, ec);
 }
 
-std::shared_ptr<PluginLibrary> PluginLoader::Load(const std::string& plugin_name) {
+std::string PluginLoader::Find(const std::string& plugin_name) const {
   // A plugin is named, never given as a path, so nothing outside the plugin directory loads.
   if (!IsPluginName(plugin_name)) throw std::runtime_error("plugin name '" + plugin_name + "' is not of [a-z0-9_-]");
   const std::string file = "librotorlab_" + plugin_name + ".so";
-  std::string source, searched;
-  struct stat st {};
+  std::string searched;
   for (const std::string& dir : plugin_dirs_) {
     const std::string candidate = (std::filesystem::path(dir) / file).string();
-    if (stat(candidate.c_str(), &st) == 0) {
-      source = candidate;
-      break;
-    }
+    std::error_code ec;
+    if (std::filesystem::exists(candidate, ec)) return candidate;
     searched += (searched.empty() ? "" : ", ") + dir;
   }
-  if (source.empty()) throw std::runtime_error("plugin '" + plugin_name + "': no file " + file + " in " + searched);
+  throw std::runtime_error("plugin '" + plugin_name + "': no file " + file + " in " + searched);
+}
+
+std::shared_ptr<PluginLibrary> PluginLoader::Load(const std::string& plugin_name) {
+  const std::string source = Find(plugin_name);
+  struct stat st {};
+  if (stat(source.c_str(), &st) != 0) throw std::runtime_error("plugin '" + plugin_name + "': " + source + " vanished");
   const int64_t mtime_ns = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
   Entry& entry = cache_[plugin_name];
   if (auto cached = entry.library.lock(); cached && entry.mtime_ns == mtime_ns && entry.size == static_cast<uint64_t>(st.st_size)) {

@@ -67,7 +67,10 @@ class Rig {
         {"rig.name", "\"" + name_ + "\""},
         {"dds.domain", std::to_string(domain)},
         {"executive.plugin_dir", "\"" + plugins + "\""},
-        {"executive.rollback_window_ms", "300"}};
+        {"executive.rollback_window_ms", "300"},
+        // The faults here are the run-time guards behind a swap's preflight: the candidates must
+        // reach the RT thread (the preflight's own refusals: tests/sdk/sdk_test.sh).
+        {"swap.preflight", "false"}};
     all.insert(all.end(), edits.begin(), edits.end());
     config_ = rotorlab::config::WriteDeploymentVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir_ + "/rig.toml", all, extra);
     stack_ = std::make_unique<stack::Stack>(kBin, config_, dir_);

@@ -53,7 +53,10 @@ std::string Config(const std::string& dir, const std::string& tag, int domain, b
       {"dds.domain", std::to_string(domain)},
       {"executive.timing", lockstep ? "\"lockstep\"" : "\"timer\""},
       {"executive.plugin_dir", "\"" + plugins + "\""},
-      {"executive.rollback_window_ms", "300"}};
+      {"executive.rollback_window_ms", "300"},
+      // The swap engine and its run-time guards, in this process: no preflight in front of them
+      // (it runs rotorlab-preflight beside rotorlabd; tests/sdk/sdk_test.sh).
+      {"swap.preflight", "false"}};
   if (lockstep) edits.push_back({"sim.mode", "\"lockstep\""});
   return rotorlab::config::WriteDeploymentVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-sim.toml", dir + "/rig.toml", edits, R"(
 [controllers.probe]

@@ -7,7 +7,9 @@
 #      its own unit test passes, and `rotorlab controller check` passes it on the plant's
 #      deployment (--json, the fields scripts rely on);
 #   3. deliberately bad plugins written against the installed C header alone are each refused
-#      with the right failure kind, and the same source without a defect passes.
+#      with the right failure kind, and the same source without a defect passes;
+#   4. the same bad plugins swapped into a running rig are each refused by the daemon's preflight
+#      with that kind, and the scaffold passes it and drives the rig, which never faulted.
 # Usage: sdk_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 for tool in cmake cc c++ pkg-config python3; do command -v "$tool" > /dev/null || { echo "skipped: $tool is not installed"; exit 77; }; done
@@ -154,4 +156,60 @@ set -e
 got=$(verdict "$work/quad_thesis.json")
 [ "$rc" = 1 ] && grep -qw unstable <<< "${got#failed }" || fail "the thesis' quadrotor gains: exit $rc, $got (expected unstable)"
 echo "quad_pid: the shipped gains pass; the thesis' gains: $got"
+
+# 4. The daemon's preflight ([swap] preflight, on by default): a running rig (rotorlabd and
+# rotorlab-sim, timer mode) with the bad plugins and the scaffold in its [plugins] dirs. Each bad
+# one is refused by a swap with its failure kind in the reply, before the daemon loads it; the
+# scaffold passes and drives the rig; the rig never faulted (an envelope or rate breach latches
+# one) and the daemon never rolled back.
+user=$work/user-plugins
+mkdir -p "$user"
+rig=it-sdk-$$
+config=$work/rig.toml
+sed -e "s/^name = \"trms\"/name = \"$rig\"/" -e 's/^domain = 0/domain = 57/' "$src/config/trms-sim.toml" > "$config"
+printf '\n[plugins]\ndirs = ["%s"]\n[swap]\npreflight_s = 2\n' "$user" >> "$config"
+cp "$work/projects/my_trms_cpp/build/librotorlab_my_trms_cpp.so" "$user/"
+printf '[controllers.my_trms_cpp]\nplugin = "my_trms_cpp"\n' >> "$config"
+daemon_cases="ALLOC:allocation LOCK:lock SLEEP:time NAN_OUT:non_finite SEGV:crash HANG:hang POSITIVE:unstable ABI:abi"
+for case in $daemon_cases; do
+  defect=${case%%:*}
+  lower=$(tr '[:upper:]' '[:lower:]' <<< "$defect")
+  cp "$work/bad/librotorlab_bad_$defect.so" "$user/librotorlab_bad_$lower.so"
+  printf '[controllers.bad_%s]\nplugin = "bad_%s"\n' "$lower" "$lower" >> "$config"
+done
+"$build/bin/rotorlabd" --config "$config" > "$work/daemon.out" 2> "$work/daemon.err" &
+daemon_pid=$!
+"$build/bin/rotorlab-sim" --config "$config" > "$work/sim.out" 2> "$work/sim.err" &
+sim_pid=$!
+trap 'kill $sim_pid $daemon_pid 2> /dev/null; wait $sim_pid $daemon_pid 2> /dev/null; rm -rf "$work"' EXIT
+field() { python3 -c "import json, sys; d = json.load(open(sys.argv[1])); print(eval(sys.argv[2], {}, {'d': d}))" "$@"; }
+for _ in $(seq 150); do
+  "$rotorlab" status -c "$config" --json --timeout 2 > "$work/status.json" 2> /dev/null && [ "$(field "$work/status.json" 'd["safety"]')" = ok ] && break
+  sleep 0.2
+done
+[ "$(field "$work/status.json" 'd["safety"]')" = ok ] || { cat "$work/daemon.err"; fail "the rig did not become ready"; }
+for case in $daemon_cases; do
+  defect=${case%%:*}
+  want=${case#*:}
+  lower=$(tr '[:upper:]' '[:lower:]' <<< "$defect")
+  set +e
+  "$rotorlab" swap "bad_$lower" -c "$config" --json > "$work/swap_$lower.json"
+  rc=$?
+  set -e
+  [ "$rc" = 4 ] || { cat "$work/swap_$lower.json"; fail "daemon: the swap to bad_$lower answered exit $rc, expected 4 (refused)"; }
+  message=$(field "$work/swap_$lower.json" 'd["message"]')
+  grep -q "refused by its preflight" <<< "$message" || fail "daemon: bad_$lower refused, but not by its preflight: $message"
+  grep -q "$want: " <<< "$message" || fail "daemon: bad_$lower refused without the kind $want: $message"
+  ms=$(field "$work/swap_$lower.json" 'd["data"]["preflight"]["ms"]')
+  echo "daemon preflight bad_$lower: refused in $(printf '%.0f' "$ms") ms, ${message#*: }"
+done
+"$rotorlab" swap my_trms_cpp -c "$config" --json > "$work/swap_good.json" || { cat "$work/swap_good.json"; fail "daemon: the scaffold was refused"; }
+[ "$(field "$work/swap_good.json" 'd["data"]["preflight"]["passed"]')" = True ] || fail "daemon: the scaffold's reply has no passed preflight: $(cat "$work/swap_good.json")"
+[ "$(field "$work/swap_good.json" 'd["data"]["preflight"]["from"]')" = rig ] || fail "daemon: the preflight did not start from the rig's state"
+sleep 2
+"$rotorlab" status -c "$config" --json > "$work/status.json"
+summary=$(field "$work/status.json" '(d["controller"], d["safety"], d["faults"], d["rollbacks"], d["swaps"])')
+[ "$summary" = "('my_trms_cpp', 'ok', 0, 0, 1)" ] || { cat "$work/daemon.err"; fail "daemon: after the swaps (controller, safety, faults, rollbacks, swaps) = $summary"; }
+kill -0 "$daemon_pid" || fail "the daemon died"
+echo "daemon preflight: the scaffold passed in $(printf '%.0f' "$(field "$work/swap_good.json" 'd["data"]["preflight"]["ms"]')") ms and drives the rig; no fault, no rollback: $summary"
 echo "PASSED"

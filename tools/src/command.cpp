@@ -32,6 +32,29 @@ struct Reply {
   std::string data;  // JSON payload, "" if none
 };
 
+// How much longer than --timeout a reply may take: a swap or shadow runs the candidate's
+// preflight first ([swap] preflight, seconds of simulated closed loop, docs/sdk.md).
+double ReplyAllowanceS(protocol::Verb verb) noexcept { return verb == protocol::Verb::kSwap || verb == protocol::Verb::kShadow ? 60.0 : 0.0; }
+
+// A swap's reply for a person: the preflight's verdict in one line, not its whole report.
+void PrintData(const std::string& data) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(data);
+  } catch (const std::exception&) {
+    std::printf("%s\n", data.c_str());
+    return;
+  }
+  if (j.is_object() && j.contains("preflight")) {
+    const auto& p = j["preflight"];
+    std::printf("preflight: %s in %.0f ms, from %s\n", p.value("passed", false) ? "passed" : "failed", p.value("ms", 0.0),
+                p.value("from", std::string()) == "rig" ? "the rig's current state" : "the deployment's initial state");
+    j.erase("preflight");
+    if (j.empty()) return;
+  }
+  std::printf("%s\n", j.dump().c_str());
+}
+
 // Over DDS. Exit code in *rc when there is no reply.
 std::optional<Reply> ViaDds(const ConnectOptions& connect, const CommandOptions& command, int* rc) {
   Connection c = Connect(connect);
@@ -62,7 +85,8 @@ std::optional<Reply> ViaDds(const ConnectOptions& connect, const CommandOptions&
     return std::nullopt;
   }
   std::optional<Reply> reply;
-  while (!reply && std::chrono::steady_clock::now() < deadline) {
+  const auto reply_deadline = deadline + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(ReplyAllowanceS(command.verb)));
+  while (!reply && std::chrono::steady_clock::now() < reply_deadline) {
     channel.WaitForReply(0.1);
     channel.TakeReplies([&](const rotorlab_msg_CommandReply& r) {
       if (r.id == id) reply = Reply{r.rig, r.id, r.result, r.message, r.effective_cycle, r.text};
@@ -100,7 +124,7 @@ std::optional<Reply> ViaSocket(const ConnectOptions& connect, const CommandOptio
   std::string in;
   char buf[4096];
   pollfd p{fd, POLLIN, 0};
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(connect.timeout_s);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(connect.timeout_s + ReplyAllowanceS(command.verb));
   while (in.find('\n') == std::string::npos && std::chrono::steady_clock::now() < deadline && poll(&p, 1, 100) >= 0) {
     if ((p.revents & (POLLIN | POLLHUP)) == 0) continue;
     const ssize_t n = read(fd, buf, sizeof buf);
@@ -138,7 +162,7 @@ int RunCommand(const ConnectOptions& connect, const CommandOptions& command) {
   } else if (reply->result == 0) {
     if (reply->effective_cycle > 0) std::printf("%s: %s (cycle %llu)\n", reply->rig.c_str(), reply->message.c_str(), static_cast<unsigned long long>(reply->effective_cycle));
     else std::printf("%s: %s\n", reply->rig.c_str(), reply->message.c_str());
-    if (!reply->data.empty()) std::printf("%s\n", reply->data.c_str());
+    if (!reply->data.empty()) PrintData(reply->data);
   } else {
     std::fprintf(stderr, "rotorlab %s: refused by %s (code %d): %s\n", VerbText(command.verb), reply->rig.c_str(), reply->result, reply->message.c_str());
   }

@@ -87,6 +87,15 @@ struct PluginsConfig {
   int line = 0;
 };
 
+/// A commanded swap's preflight (docs/sdk.md): the candidate's check (rotorlab-preflight) from
+/// the rig's current state, in a process of its own, before it is loaded into the daemon. Scheduled
+/// swaps ([[schedule]]) are not preflighted: they are configured at start.
+struct SwapConfig {
+  bool preflight = true;     ///< swap.preflight
+  double preflight_s = 5.0;  ///< swap.preflight_s: simulated closed-loop time [s]
+  int line = 0;
+};
+
 struct RtConfig {
   int priority = 80;          ///< SCHED_FIFO priority of the RT thread
   int cpu = -1;               ///< CPU of the RT thread; −1 = not pinned
@@ -205,6 +214,7 @@ struct Deployment {
   std::string hash;  ///< FNV-1a 64 of the file's bytes, hex
   RigConfig rig;
   PluginsConfig plugins;
+  SwapConfig swap;
   ExecutiveConfig executive;
   RtConfig rt;
   SimConfig sim;

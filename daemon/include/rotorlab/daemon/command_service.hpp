@@ -1,6 +1,6 @@
 #pragma once
 // The daemon's commands (docs/cli.md), carried out off the RT thread: each verb's handler
-// validates, loads and configures candidates, prepares parameter blocks, hands the RT thread one
+// validates, preflights ([swap] preflight), loads and configures candidates, prepares parameter blocks, hands the RT thread one
 // request through the mailbox and waits for its answer. It keeps each controller's parameter
 // history, drains the RT thread's events (destroying what it retired, reporting rollbacks and
 // faults) and knows the latched fault as Status and replies show it.
@@ -17,6 +17,7 @@
 #include "rotorlab/daemon/controller_names.hpp"
 #include "rotorlab/daemon/controller_store.hpp"
 #include "rotorlab/daemon/event_log.hpp"
+#include "rotorlab/daemon/latest_state.hpp"
 #include "rotorlab/daemon/rt_messages.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
 #include "rotorlab/protocol/command.hpp"
@@ -34,7 +35,7 @@ class CommandService {
  public:
   /// `stopping`: the daemon is stopping (a wait for the RT thread gives up).
   CommandService(const config::Deployment& deployment, ControllerStore& store, ControllerNames& names, RtMailbox& mailbox, RtEventQueue& events,
-                 EventLog& log, const LoopStats& stats, const std::atomic<bool>& stopping);
+                 EventLog& log, const LoopStats& stats, const std::atomic<bool>& stopping, const LatestState& latest);
 
   /// Validate and carry out one command; blocks until the RT thread applied it (or refused it, or
   /// 1 s plus any shadow phase passed).
@@ -71,6 +72,8 @@ class CommandService {
   EventLog& log_;
   const LoopStats& stats_;
   const std::atomic<bool>& stopping_;
+  const LatestState& latest_;
+  std::string deployment_path_;  // absolute: the preflight process reads the file
   std::mutex submit_mutex_;  // serialises Submit; never touched by the RT thread
   std::atomic<bool> stop_requested_{false};
   std::atomic<uint64_t> param_version_{1};

@@ -29,6 +29,8 @@ class ControllerStore {
   /// A throwaway instance of `cfg` configured with `params` (to check them, or to show a schema).
   /// @throws what the plugin host throws.
   std::unique_ptr<host::ControllerInstance> Probe(const config::ControllerConfig& cfg, const std::vector<Setting>& params);
+  /// The plugin file Create would load for `cfg`. @throws std::runtime_error.
+  [[nodiscard]] std::string PluginFile(const config::ControllerConfig& cfg) const { return loader_->Find(cfg.plugin); }
   /// Destroy an instance the RT thread handed back (its library unloaded if it was the last user).
   /// Unknown pointers are ignored.
   void Destroy(host::ControllerInstance* instance);

@@ -22,6 +22,7 @@
 #include "rotorlab/daemon/controller_store.hpp"
 #include "rotorlab/daemon/event_log.hpp"
 #include "rotorlab/daemon/loop_ports.hpp"
+#include "rotorlab/daemon/latest_state.hpp"
 #include "rotorlab/daemon/request_port.hpp"
 #include "rotorlab/daemon/rt_messages.hpp"
 #include "rotorlab/daemon/safety_supervisor.hpp"
@@ -80,6 +81,7 @@ class Executive {
   RtMailbox mailbox_;
   RtEventQueue events_;
   ControllerNames names_;
+  LatestState latest_;
   SafetySupervisor supervisor_{SafetyLimits{}};
   std::atomic<bool> stop_{false};
 

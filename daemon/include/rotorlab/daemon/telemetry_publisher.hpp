@@ -1,7 +1,8 @@
 #pragma once
 // The telemetry thread (docs/monitoring.md): drains the RT thread's records, publishes State
 // decimated (telemetry.state_decimation) and Status every telemetry.status_period_ms over DDS,
-// and reports safety transitions as events, at most 20 per 10 s.
+// reports safety transitions as events, at most 20 per 10 s, and keeps the latest record
+// (LatestState) for the swap preflight.
 //
 // Not realtime-safe; Run is the telemetry thread's body.
 
@@ -14,6 +15,7 @@
 #include "rotorlab/daemon/command_service.hpp"
 #include "rotorlab/daemon/controller_names.hpp"
 #include "rotorlab/daemon/event_log.hpp"
+#include "rotorlab/daemon/latest_state.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
 #include "rotorlab/ipc/dds.hpp"
 
@@ -38,7 +40,8 @@ class TelemetryPublisher {
  public:
   /// Creates the State and Status writers. @throws std::runtime_error.
   TelemetryPublisher(const config::Deployment& deployment, SignalLabels labels, ipc::DdsParticipant& dds, TelemetryRing& ring, const LoopStats& stats,
-                     const LoopTiming& timing, const ControllerNames& names, EventLog& log, std::function<StatusSnapshot()> snapshot);
+                     const LoopTiming& timing, const ControllerNames& names, EventLog& log, std::function<StatusSnapshot()> snapshot,
+                     LatestState& latest);
 
   /// Status `rt`: the RT thread's setup, known once it started (set before Run).
   void SetRtSummary(std::string summary) { rt_summary_ = std::move(summary); }
@@ -57,6 +60,7 @@ class TelemetryPublisher {
   const ControllerNames& names_;
   EventLog& log_;
   std::function<StatusSnapshot()> snapshot_;
+  LatestState& latest_;
   std::string rt_summary_;
   ipc::DdsWriter state_writer_;
   ipc::DdsWriter status_writer_;

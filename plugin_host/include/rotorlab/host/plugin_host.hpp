@@ -68,6 +68,8 @@ class PluginLoader {
 
   /// @throws std::runtime_error (bad name, missing file, dlopen, symbols, ABI).
   std::shared_ptr<PluginLibrary> Load(const std::string& plugin_name);
+  /// The file Load would load, without loading it. @throws std::runtime_error (bad name, no file).
+  [[nodiscard]] std::string Find(const std::string& plugin_name) const;
   [[nodiscard]] const std::vector<std::string>& plugin_dirs() const noexcept { return plugin_dirs_; }
 
  private:

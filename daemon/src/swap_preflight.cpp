@@ -1,0 +1,106 @@
+#include "rotorlab/daemon/swap_preflight.hpp"
+
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "rotorlab/common/child_process.hpp"
+#include "rotorlab/preflight/process.hpp"
+
+namespace rotorlab::daemon {
+namespace {
+
+std::string Number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string Values(const double* v, size_t n) {
+  std::string out;
+  for (size_t i = 0; i < n; ++i) out += (i > 0 ? "," : "") + Number(v[i]);
+  return out;
+}
+
+// The report's failures as one line: "kind: detail; kind: detail".
+std::string FailureLine(const nlohmann::json& report) {
+  std::string line;
+  for (const auto& f : report.value("failures", nlohmann::json::array())) {
+    line += (line.empty() ? "" : "; ") + f.value("kind", std::string("?")) + ": " + f.value("detail", std::string());
+  }
+  return line;
+}
+
+// A scratch directory for the check's output, removed with it.
+struct ScratchDir {
+  std::string path;
+  ScratchDir() {
+    std::error_code ec;
+    std::string templ = (std::filesystem::temp_directory_path(ec) / "rotorlab-preflight-XXXXXX").string();
+    if (mkdtemp(templ.data()) != nullptr) path = templ;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!path.empty()) std::filesystem::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+std::string ParamsArgument(const std::vector<Setting>& params) {
+  std::string out;
+  for (const Setting& s : params) {
+    out += (out.empty() ? "" : ",") + s.key + "=";
+    if (const auto* d = std::get_if<double>(&s.value)) out += Number(*d);
+    else if (const auto* b = std::get_if<bool>(&s.value)) out += *b ? "true" : "false";
+    else if (const auto* t = std::get_if<std::string>(&s.value)) out += *t;
+    else if (const auto* v = std::get_if<std::vector<double>>(&s.value)) out += "[" + Values(v->data(), v->size()) + "]";
+  }
+  return out;
+}
+
+PreflightVerdict RunSwapPreflight(const PreflightRequest& q) {
+  PreflightVerdict verdict;
+  const auto start = std::chrono::steady_clock::now();
+  const ScratchDir scratch;
+  if (scratch.path.empty()) {
+    verdict.reason = "configure: no scratch directory for the preflight under " + std::filesystem::temp_directory_path().string();
+    return verdict;
+  }
+  std::vector<std::string> args{q.library, "--config", q.deployment_path, "--controller", q.controller, "--seconds", Number(q.seconds), "--json"};
+  if (!q.params.empty()) args.insert(args.end(), {"--params", ParamsArgument(q.params)});
+  if (q.from) {
+    // Where the rig is: its last measured outputs, held at its current reference.
+    verdict.from_rig = true;
+    args.insert(args.end(), {"--from", Values(q.from->y, q.from->n_y), "--reference", Values(q.from->r, q.from->n_r)});
+  }
+  const std::string report_path = scratch.path + "/report.json", errors_path = scratch.path + "/errors.txt";
+  try {
+    const preflight::ProcessEnd end = preflight::RunProcess(args, report_path, errors_path, preflight::ProcessLimitS(q.seconds));
+    verdict.took_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (end.kind == preflight::ProcessEnd::Kind::kCrash) {
+      verdict.reason = "crash: " + end.detail;
+    } else if (end.kind == preflight::ProcessEnd::Kind::kHang) {
+      verdict.reason = "hang: " + end.detail;
+    } else if (end.exit_code == 2) {
+      verdict.reason = "configure: the preflight refused its arguments: " + ChildProcess::ReadFile(errors_path);
+    } else {
+      verdict.report_json = ChildProcess::ReadFile(report_path);
+      const nlohmann::json report = nlohmann::json::parse(verdict.report_json);
+      verdict.passed = end.exit_code == 0 && report.value("passed", false);
+      if (!verdict.passed) verdict.reason = FailureLine(report);
+      if (!verdict.passed && verdict.reason.empty()) verdict.reason = "the check failed without naming a failure (exit " + std::to_string(end.exit_code) + ")";
+    }
+  } catch (const std::exception& e) {  // the program is missing, or its report unreadable
+    verdict.passed = false;
+    verdict.reason = std::string("configure: the preflight could not run: ") + e.what();
+  }
+  if (verdict.took_ms == 0.0) verdict.took_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  while (!verdict.report_json.empty() && (verdict.report_json.back() == '\n')) verdict.report_json.pop_back();
+  return verdict;
+}
+
+}  // namespace rotorlab::daemon
