@@ -37,6 +37,7 @@ bench: build
 	bench/lqg_synthesis.sh $(BUILD)
 	bench/type_reduction.sh $(BUILD)
 	bench/preflight.sh $(BUILD) 20
+	bench/swap_preflight.py $(BUILD) 5
 
 # libFuzzer campaigns on the config loader and the command validator (tests/fuzz/run.sh).
 FUZZ_SECONDS ?= 600

@@ -7,7 +7,10 @@
 #      the RT thread SCHED_FIFO with its memory locked (read from /proc), cycles advancing;
 #      hardening scores; kill -9 of rotorlabd, of the simulator and of RouDi, a stalled daemon
 #      killed by the watchdog, reload, stop, the journal's priorities; a second rig (CE-150) beside
-#      the TRMS, both controlled, one's crash not disturbing the other; a reboot.
+#      the TRMS, both controlled, one's crash not disturbing the other; a reboot; then
+#      docs/tutorial.md, every command as written (rotorlab-dev from a local apt repository, a
+#      student in rotorlab-operators, her controller built, checked, installed and swapped into
+#      the running rig through the daemon's preflight).
 #   B. apt purge leaves no file of the package.
 #   C. the previous release's package (0.3.0, built from its commit and cached), a local edit of a
 #      deployment, the upgrade to this one: the edit kept, each running rig restarted once; purge.
@@ -83,6 +86,7 @@ t=$(now)
 deb=$(ls "$work/cpack"/rotorlab_*_amd64.deb)
 version=$(dpkg-deb -f "$deb" Version)
 cp "$deb" "$work/debs/"
+cp "$work/cpack"/rotorlab-dev_*_amd64.deb "$work/debs/" || fail "cpack made no rotorlab-dev package"
 deb_name=$(basename "$deb")
 echo "this build: $deb_name ($(du -h "$deb" | cut -f1)), cpack $(since "$t") s"
 [ "$version" != "$prev_version" ] || fail "this build's version $version is the previous release's"
@@ -494,6 +498,57 @@ for rig in trms-sim ce150-lmn; do
 done
 echo "reboot: every enabled unit up unattended after $(since "$t") s, in dependency order (after RouDi):$order"
 check_rt rotorlabd@trms-sim.service 80 1
+
+say "A. the tutorial (docs/tutorial.md): every command as written, a student's controller into the running rig"
+# This build's packages as a lab's own apt repository, which the tutorial's apt-get reads.
+(cd "$work/debs" && dpkg-scanpackages --multiversion . > Packages 2> /dev/null) || fail "dpkg-scanpackages"
+inside sh -c 'echo "deb [trusted=yes] file:/srv/debs ./" > /etc/apt/sources.list.d/rotorlab-local.list'
+inside apt-get update -q > "$work/apt-update2.log" 2>&1 || { cat "$work/apt-update2.log"; fail "apt-get update with the local repository"; }
+inside useradd -m -s /bin/bash alice
+# The console blocks' commands: "# " as root, "$ " as alice (a login shell, in her home).
+python3 - "$src/docs/tutorial.md" > "$work/tutorial.cmds" << 'PY'
+import sys
+block = False
+for line in open(sys.argv[1]):
+    line = line.rstrip("\n")
+    if line.startswith("```"):
+        block = line == "```console"
+        continue
+    if block and line.startswith("# "):
+        print("root\t" + line[2:])
+    elif block and line.startswith("$ "):
+        print("alice\t" + line[2:])
+PY
+[ "$(wc -l < "$work/tutorial.cmds")" -ge 10 ] || fail "docs/tutorial.md: only $(wc -l < "$work/tutorial.cmds") commands found"
+n=0
+while IFS=$'\t' read -r who cmd; do
+  n=$((n + 1))
+  t=$(now)
+  if [ "$who" = root ]; then
+    prompt="#"
+    inside env DEBIAN_FRONTEND=noninteractive bash -c "$cmd" > "$work/tutorial.$n.log" 2>&1 < /dev/null || { tail -30 "$work/tutorial.$n.log"; fail "tutorial command $n (# $cmd)"; }
+    if [ "$cmd" = "systemctl restart rotorlabd@trms-sim" ]; then
+      wait_until 30 controlled trms-sim || fail "the rig not controlled after the tutorial's restart"
+    fi
+  else
+    prompt="\$"
+    inside runuser -l alice -c "$cmd" > "$work/tutorial.$n.log" 2>&1 < /dev/null || { tail -30 "$work/tutorial.$n.log"; fail "tutorial command $n (\$ $cmd)"; }
+  fi
+  echo "tutorial $n: $prompt $cmd ($(since "$t") s)"
+done < "$work/tutorial.cmds"
+# Status is published every 0.5 s: the last swap shows in the next one.
+drives_my_pid() { [ "$(json controller <<< "$(status trms-sim)")" = my_pid ]; }
+wait_until 10 drives_my_pid || true
+s=$(status trms-sim)
+echo "after the tutorial: controller $(json controller <<< "$s"), safety $(json safety <<< "$s"), swaps $(json swaps <<< "$s"), rollbacks $(json rollbacks <<< "$s"), faults $(json faults <<< "$s")"
+[ "$(json controller <<< "$s")" = my_pid ] && [ "$(json safety <<< "$s")" = ok ] && [ "$(json rollbacks <<< "$s")" = 0 ] && [ "$(json faults <<< "$s")" = 0 ] ||
+  fail "the tutorial did not leave my_pid driving the rig without a rollback or a fault"
+# The preflight ran inside the hardened service, as user rotorlab: once per swap to my_pid.
+preflights=$(inside journalctl -u rotorlabd@trms-sim.service --no-pager -o cat | grep -c "'my_pid' (/var/lib/rotorlab/plugins/librotorlab_my_pid.so) passed its preflight" || true)
+[ "$preflights" -eq 2 ] || { inside journalctl -u rotorlabd@trms-sim.service --no-pager -n 40 -o cat; fail "expected 2 passed preflights of my_pid in the daemon's journal, found $preflights"; }
+echo "the daemon's journal: $(inside journalctl -u rotorlabd@trms-sim.service --no-pager -o cat | grep "'my_pid'.*preflight" | tail -1)"
+check_rt rotorlabd@trms-sim.service 80 1
+inside rm /etc/apt/sources.list.d/rotorlab-local.list
 
 # ---- B. purge -------------------------------------------------------------------------------------
 say "B. apt purge"
