@@ -26,12 +26,27 @@ BIN = os.path.join(BUILD, "bin")
 DEPLOYMENTS = ["trms-sim", "trms-lqg", "trms-t1", "trms-it2", "ce150-lmn", "quad-pid"]
 
 
-def variant(path, rig, domain, work):
-    """The shipped deployment under its own rig name and DDS domain, preflight on for SECONDS."""
+def toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    return "[" + ", ".join(toml_value(x) for x in v) + "]"
+
+
+def variant(path, rig, domain, work, first, table):
+    """The shipped deployment under its own rig name and DDS domain, preflight on for SECONDS, and
+    a copy of the first controller (`again`): the first is measured by a swap to its copy when no
+    other controller of the file passes (the quadrotor's thesis gains do not)."""
     text = open(path).read()
     text = re.sub(r'^name = "[^"]*"', f'name = "{rig}"', text, count=1, flags=re.M)
     text = re.sub(r"^domain = \d+", f"domain = {domain}", text, count=1, flags=re.M)
     text += f"\n[swap]\npreflight = true\npreflight_s = {SECONDS}\n"
+    text += f'\n[controllers.again]\nplugin = "{table["plugin"]}"\n[controllers.again.params]\n'
+    text += "".join(f"{k} = {toml_value(v)}\n" for k, v in table.get("params", {}).items())
+    assert first != "again"
     out = os.path.join(work, rig + ".toml")
     open(out, "w").write(text)
     return out
@@ -67,24 +82,26 @@ def main():
             source = os.path.join(SRC, "config", name + ".toml")
             d = tomllib.load(open(source, "rb"))
             rig = f"bench-pf-{i}-{os.getpid()}"
-            config = variant(source, rig, 60 + i, work)
+            first = d["rig"]["controller"]
+            config = variant(source, rig, 60 + i, work, first, d["controllers"][first])
             log = open(os.path.join(work, rig + ".daemon.log"), "w")
             daemon = subprocess.Popen([os.path.join(BIN, "rotorlabd"), "--config", config], stdout=log, stderr=log)
             sim = subprocess.Popen([os.path.join(BIN, "rotorlab-sim"), "--config", config], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             try:
                 if not wait_ready(config):
                     raise SystemExit(f"{name}: the rig did not become ready (log: {log.name})")
-                first = d["rig"]["controller"]
                 active = first
-                # Each other controller, then back to the first: every one is swapped to once.
+                # Each other controller, then back to the first (or, if it is still active, to its
+                # copy): every one is swapped to once.
                 for target in [c for c in d["controllers"] if c != first] + [first]:
                     if target == active:
-                        continue
+                        target = "again"
                     time.sleep(1.0)  # the rig settles under the controller it has
                     rc, out, err = cli("swap", target, "-c", config, "--json")
                     reply = json.loads(out) if out.strip() else {}
                     pf = reply.get("data", {}).get("preflight", {})
-                    row = {"deployment": name, "controller": target, "plugin": d["controllers"][target]["plugin"],
+                    shown = first if target == "again" else target
+                    row = {"deployment": name, "controller": shown, "plugin": d["controllers"][shown]["plugin"],
                            "passed": pf.get("passed"), "preflight_ms": round(pf.get("ms", float("nan")), 1),
                            "simulated_s": SECONDS, "from": pf.get("from")}
                     if pf.get("passed"):
