@@ -29,6 +29,7 @@ test: build
 
 # Benchmarks print ratios against references measured in the same run (docs/performance.md).
 bench: build
+	scripts/install-deps.sh --bench
 	$(BUILD)/bench/bench_plant_step
 	bench/lockstep.sh $(BUILD) 60
 	bench/latency.sh --build $(BUILD) --seconds 60
@@ -38,6 +39,7 @@ bench: build
 	bench/type_reduction.sh $(BUILD)
 	bench/preflight.sh $(BUILD) 20
 	bench/swap_preflight.py $(BUILD) 5
+	bench/peers.sh --build $(BUILD) --seconds 60 --repeats 5
 
 # libFuzzer campaigns on the config loader and the command validator (tests/fuzz/run.sh).
 FUZZ_SECONDS ?= 600

@@ -22,6 +22,10 @@ packages=(
   chromium
 )
 
+# `--bench` (make bench): also the peers the benchmarks compare with (bench/peers.sh): LinuxCNC's
+# HAL in user space, 120 packages that the tests do not need.
+if [ "${1:-}" = "--bench" ]; then packages+=(linuxcnc-uspace); fi
+
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
 
