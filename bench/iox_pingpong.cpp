@@ -3,10 +3,15 @@
 // the same WaitSet wake-ups lockstep uses, and nothing else: no plant, no controller, no logging.
 // Its round trip is the floor under one lockstep period. Usage:
 //   rotorlab-bench-pingpong --role pong --rig R &   rotorlab-bench-pingpong --role ping --rig R --count N
-// ping prints {"round_trips", "rtt_us": {"p50", "p99", "mean"}} on stdout.
+// ping prints {"round_trips", "rtt_us": {"p50", "p99", "p999", "max", "mean"}} on stdout. With
+// --period-us P, ping sends one sample every P µs (absolute deadlines, as a driver publishes),
+// so that each round trip starts from sleeping processes, as the rig's path does; without it,
+// back to back.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <ctime>
 #include <cstdio>
 #include <numeric>
 #include <vector>
@@ -25,10 +30,12 @@ int main(int argc, char** argv) {
   std::string role, rig;
   int count = 20000;
   int priority = 0;
+  int period_us = 0;
   app.add_option("--role", role, "ping | pong")->required()->check(CLI::IsMember({"ping", "pong"}));
   app.add_option("--rig", rig, "iceoryx instance name")->required();
   app.add_option("--count", count, "round trips (ping)")->check(CLI::PositiveNumber);
   app.add_option("--priority", priority, "SCHED_FIFO priority (0: none)")->check(CLI::Range(0, 99));
+  app.add_option("--period-us", period_us, "ping: one sample per period [us] (0: back to back)")->check(CLI::Range(0, 1000000));
   CLI11_PARSE(app, argc, argv);
   rotorlab::InstallTerminationHandler();
   rotorlab::rt::RtRequest request;
@@ -61,7 +68,14 @@ int main(int argc, char** argv) {
   ActuatorCommand c;
   uint64_t seq = 0;
   const int64_t give_up_ns = rotorlab::MonotonicNowNs() + 120'000'000'000;
+  int64_t next_ns = rotorlab::MonotonicNowNs();
   while (static_cast<int>(rtt_us.size()) < count && rotorlab::MonotonicNowNs() < give_up_ns && !rotorlab::TerminationRequested()) {
+    if (period_us > 0) {
+      next_ns += int64_t{period_us} * 1000;
+      const timespec deadline{static_cast<time_t>(next_ns / 1'000'000'000), static_cast<long>(next_ns % 1'000'000'000)};
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
+      }
+    }
     SensorSample s;
     s.seq = ++seq;
     s.n = 2;
@@ -79,7 +93,8 @@ int main(int argc, char** argv) {
   const double mean = std::accumulate(rtt_us.begin(), rtt_us.end(), 0.0) / static_cast<double>(rtt_us.size());
   rotorlab::json::Writer w;
   w.BeginObject().Key("round_trips").Unsigned(rtt_us.size()).Key("rtt_us").BeginObject();
-  w.Key("p50").Number(rtt_us[rtt_us.size() / 2]).Key("p99").Number(rtt_us[rtt_us.size() * 99 / 100]).Key("mean").Number(mean);
+  w.Key("p50").Number(rtt_us[rtt_us.size() / 2]).Key("p99").Number(rtt_us[rtt_us.size() * 99 / 100]);
+  w.Key("p999").Number(rtt_us[rtt_us.size() * 999 / 1000]).Key("max").Number(rtt_us.back()).Key("mean").Number(mean);
   w.EndObject().EndObject();
   std::printf("%s\n", w.str().c_str());
   return 0;

@@ -7,7 +7,10 @@
 #      per-cycle jitter from LinuxCNC's own `latencybins` component (now − last − period at the
 #      thread's first function), every cycle recorded by its `sampler`/`halsampler`, and its pid
 #      functions' and thread's run times (rdtsc clocks, converted with the TSC's measured rate);
-#   3. rotorlabd with `trms_pid` against rotorlab-sim (config/trms-sim.toml), its own histograms.
+#   3. rotorlabd with `trms_pid` against rotorlab-sim (config/trms-sim.toml), its own histograms;
+#   4. the sensor path: rotorlabd in sensor timing (woken by each sample), its sample age (the
+#      simulator's publish to the executive's wake-up), against iceoryx's floor: half the round
+#      trip of rotorlab-bench-pingpong (the same message types, one per period, same priority).
 # rotorlab-sim runs in real time throughout (the load a deployment has). Each run is S seconds.
 #
 # LinuxCNC 2.9.0~pre1 (Debian 12) goes real-time only if rtapi_app is setuid root, the kernel is
@@ -72,6 +75,10 @@ tsc_hz=$("$work/tsc_hz")
 sed -e "s/^name = \"trms\" .*/name = \"$rig\"/" -e "s/^domain = 0/domain = $domain/" \
     -e "s/^priority = 80 .*/priority = $prio/" -e "s/^cpu = 1 .*/cpu = $cpu/" \
     -e "s/^status_period_ms = 500.0/status_period_ms = 200.0/" "$src/config/trms-sim.toml" > "$work/rig.toml"
+# The sensor path's run: the executive woken by each sample (its sample age is then the path from
+# the simulator's publish to the executive's wake-up, not a wait for the next timer cycle).
+sed -e 's/^timing = "timer" .*/timing = "sensor"/' "$work/rig.toml" > "$work/sensor.toml"
+grep -q '^timing = "sensor"' "$work/sensor.toml" || { echo "peers.sh: could not set the sensor timing" >&2; exit 1; }
 grep -q "^priority = $prio" "$work/rig.toml" && grep -q "^cpu = $cpu" "$work/rig.toml" || { echo "peers.sh: could not set the rig's priority and CPU" >&2; exit 1; }
 warmup=2000  # cycles dropped at the start of each run (rotorlabd: the 2 s before its timing reset)
 loops=$((seconds * 1000))
@@ -130,15 +137,27 @@ linuxcnc_run() {  # $1 = output prefix
   mv "$work/linuxcnc.txt" "$out.txt"
 }
 
-rotorlabd_run() {  # $1 = output json
-  "$build/bin/rotorlabd" --config "$work/rig.toml" > /dev/null 2> "$work/daemon.err" &
+rotorlabd_run() {  # $1 = output json, $2 = deployment
+  local config=${2:-$work/rig.toml}
+  "$build/bin/rotorlabd" --config "$config" > /dev/null 2> "$work/daemon.err" &
   local d=$!
   sleep 2
-  "$build/bin/rotorlab" timing reset -c "$work/rig.toml" > /dev/null
+  "$build/bin/rotorlab" timing reset -c "$config" > /dev/null
   sleep "$seconds"
-  "$build/bin/rotorlab" status -c "$work/rig.toml" --json > "$1"
+  "$build/bin/rotorlab" status -c "$config" --json > "$1"
   kill -TERM "$d"
   wait "$d" || true
+}
+
+# iceoryx's own floor for the sensor path: the rig's message types bounced between two processes
+# at the same priority, one sample per period, on their own iceoryx instance.
+pingpong_run() {  # $1 = output json
+  "$build/bench/rotorlab-bench-pingpong" --role pong --rig "$rig-pp" --priority "$prio" > /dev/null 2>&1 &
+  local pong=$!
+  sleep 0.5
+  "$build/bench/rotorlab-bench-pingpong" --role ping --rig "$rig-pp" --priority "$prio" --period-us 1000 --count "$loops" > "$1"
+  kill -TERM "$pong"
+  wait "$pong" || true
 }
 
 "$build/bin/rotorlab-sim" --config "$work/rig.toml" > /dev/null 2> "$work/sim.err" &
@@ -157,6 +176,9 @@ for load in 0 1; do
     cyclictest -m -p "$prio" -a "$cpu" -i 1000 -l "$loops" -h 20000 -q -t 1 > "$prefix.cyclictest.txt" 2>&1
     linuxcnc_run "$prefix.linuxcnc"
     rotorlabd_run "$prefix.rotorlabd.json"
+    echo "load $load, run $r/$repeats: the sensor path, rotorlabd (sensor timing) and iceoryx ping-pong, $seconds s each" >&2
+    rotorlabd_run "$prefix.sensor.json" "$work/sensor.toml"
+    pingpong_run "$prefix.pingpong.json"
   done
   if [ -n "$stress" ]; then kill "$stress"; wait "$stress" 2> /dev/null || true; fi
 done
@@ -214,6 +236,11 @@ for load in (0, 1):
                "linuxcnc_pid_functions_us": lc_pid, "linuxcnc_thread_us": lc_thread,
                "rotorlabd_controller_us": rl["controller_time_us"], "rotorlabd_cycle_us": rl["cycle_time_us"],
                "rotorlabd_overruns": rl["overruns"]}
+        age = json.load(open(p + ".sensor.json"))["timing"]["sample_age_us"]
+        rtt = json.load(open(p + ".pingpong.json"))["rtt_us"]
+        run["sensor_path_rotorlabd_us"] = age
+        run["sensor_path_iceoryx_half_rtt_us"] = {k: rtt[k] / 2 for k in KEYS}
+        run["sensor_path_rotorlabd_over_iceoryx"] = {k: round(age[k] / (rtt[k] / 2), 3) for k in KEYS}
         for peer, name in (("linuxcnc_us", "linuxcnc"), ("cyclictest_us", "cyclictest")):
             run[f"rotorlabd_over_{name}"] = {k: round(run["rotorlabd_us"][k] / run[peer][k], 3) if run[peer][k] > 0 else None for k in KEYS}
         runs[load].append(run)
@@ -226,17 +253,22 @@ for load in (0, 1):
     print(f"{'':34} {'p50':>8} {'p99':>8} {'p99.9':>8} {'max':>9}")
     for key, label in (("cyclictest_us", "wake: cyclictest"), ("linuxcnc_us", "wake: LinuxCNC (bound)"), ("rotorlabd_us", "wake: rotorlabd"),
                        ("linuxcnc_pid_functions_us", "work: LinuxCNC 2 pid functions"), ("rotorlabd_controller_us", "work: rotorlabd controller"),
-                       ("linuxcnc_thread_us", "work: LinuxCNC thread"), ("rotorlabd_cycle_us", "work: rotorlabd cycle")):
+                       ("linuxcnc_thread_us", "work: LinuxCNC thread"), ("rotorlabd_cycle_us", "work: rotorlabd cycle"),
+                       ("sensor_path_iceoryx_half_rtt_us", "sensor path: iceoryx half RTT"), ("sensor_path_rotorlabd_us", "sensor path: rotorlabd age")):
         print(f"{label:34} " + " ".join(f"{statistics.median(r[key][k] for r in rs):{9 if k == 'max' else 8}.1f}" for k in KEYS))
-    for name in ("linuxcnc", "cyclictest"):
+    for name in ("linuxcnc", "cyclictest", "sensor_path_rotorlabd_over_iceoryx"):
+        field = name if name.startswith("sensor") else f"rotorlabd_over_{name}"
         cells = []
         for k in KEYS:
-            v = [r[f"rotorlabd_over_{name}"][k] for r in rs if r[f"rotorlabd_over_{name}"][k] is not None]
+            v = [r[field][k] for r in rs if r[field][k] is not None]
             cells.append(f"{statistics.median(v):.2f} [{min(v):.2f}, {max(v):.2f}]" if v else "-")
-        print(f"{'rotorlabd / ' + name:34} " + "  ".join(cells))
+        label = "sensor path: rotorlabd / iceoryx" if name.startswith("sensor") else "wake: rotorlabd / " + name
+        print(f"{label:34} " + "  ".join(cells))
     summary = {"load": rs[0]["load"], "runs": len(rs)}
     for name in ("linuxcnc", "cyclictest"):
         v = [r[f"rotorlabd_over_{name}"]["p999"] for r in rs]
         summary[f"p999_rotorlabd_over_{name}"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
+    v = [r["sensor_path_rotorlabd_over_iceoryx"]["p50"] for r in rs]
+    summary["p50_sensor_path_rotorlabd_over_iceoryx"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
     print(json.dumps(summary))
 PY
