@@ -10,6 +10,11 @@ target_link_libraries(rotorlab-bench-pingpong PRIVATE rotorlab::ipc rotorlab::rt
 rotorlab_target_defaults(rotorlab-bench-pingpong)
 set_target_properties(rotorlab-bench-pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 
+add_executable(rotorlab-bench-state-latency state_latency.cpp)
+target_link_libraries(rotorlab-bench-state-latency PRIVATE rotorlab::ipc rotorlab::common CLI11::CLI11)
+rotorlab_target_defaults(rotorlab-bench-state-latency)
+set_target_properties(rotorlab-bench-state-latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
 add_executable(bench_plugin_update plugin_update.cpp)
 target_link_libraries(bench_plugin_update PRIVATE rotorlab_lqg_law rotorlab_trms_pid_law rotorlab_flc_law rotorlab_lmn_law benchmark::benchmark)
 rotorlab_target_defaults(bench_plugin_update)

@@ -10,7 +10,9 @@
 #   3. rotorlabd with `trms_pid` against rotorlab-sim (config/trms-sim.toml), its own histograms;
 #   4. the sensor path: rotorlabd in sensor timing (woken by each sample), its sample age (the
 #      simulator's publish to the executive's wake-up), against iceoryx's floor: half the round
-#      trip of rotorlab-bench-pingpong (the same message types, one per period, same priority).
+#      trip of rotorlab-bench-pingpong (the same message types, one per period, same priority);
+#   5. the telemetry path: State's age at a monitor on this host (rotorlab-bench-state-latency)
+#      against Cyclone's ddsperf ping/pong at State's rate, size and QoS (one way: half its RTT).
 # rotorlab-sim runs in real time throughout (the load a deployment has). Each run is S seconds.
 #
 # LinuxCNC 2.9.0~pre1 (Debian 12) goes real-time only if rtapi_app is setuid root, the kernel is
@@ -45,7 +47,7 @@ while [ $# -gt 0 ]; do
 done
 build=$(cd "$build" && pwd)
 src=$(cd "$(dirname "$0")/.." && pwd)
-for tool in cyclictest halrun halsampler stress-ng python3 cc; do
+for tool in cyclictest halrun halsampler ddsperf stress-ng python3 cc; do
   command -v "$tool" > /dev/null || { echo "peers.sh: $tool not found (scripts/install-deps.sh --bench installs it)" >&2; exit 1; }
 done
 [ "$(id -u)" -eq 0 ] || { echo "peers.sh: needs root (SCHED_FIFO for all three)" >&2; exit 1; }
@@ -149,6 +151,25 @@ rotorlabd_run() {  # $1 = output json, $2 = deployment
   wait "$d" || true
 }
 
+# The telemetry path: State's age at a monitor on this host (rotorlab-bench-state-latency: the take
+# less the source timestamp, which rotorlabd sets to the RT thread's wake-up of the cycle), against
+# Cyclone's own ddsperf ping/pong at State's rate (100 Hz), size and QoS (best effort), one way =
+# half its round trip, both on the loopback configuration rotorlab uses.
+dds_uri='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+telemetry_run() {  # $1 = output prefix
+  "$build/bin/rotorlabd" --config "$work/rig.toml" > /dev/null 2> "$work/daemon.err" &
+  local d=$!
+  sleep 2
+  "$build/bench/rotorlab-bench-state-latency" --rig "$rig" --domain "$domain" --seconds "$seconds" > "$1.state.json"
+  kill -TERM "$d"
+  wait "$d" || true
+  CYCLONEDDS_URI=$dds_uri ddsperf -i $((domain + 1)) -u pong waitset > /dev/null 2>&1 &
+  local pong=$!
+  CYCLONEDDS_URI=$dds_uri ddsperf -i $((domain + 1)) -u -D "$seconds" ping 100Hz size 128 waitset > "$1.ddsperf.txt" 2>&1 || true
+  kill "$pong" 2> /dev/null || true
+  wait "$pong" 2> /dev/null || true
+}
+
 # iceoryx's own floor for the sensor path: the rig's message types bounced between two processes
 # at the same priority, one sample per period, on their own iceoryx instance.
 pingpong_run() {  # $1 = output json
@@ -179,6 +200,8 @@ for load in 0 1; do
     echo "load $load, run $r/$repeats: the sensor path, rotorlabd (sensor timing) and iceoryx ping-pong, $seconds s each" >&2
     rotorlabd_run "$prefix.sensor.json" "$work/sensor.toml"
     pingpong_run "$prefix.pingpong.json"
+    echo "load $load, run $r/$repeats: the telemetry path, State's age and ddsperf, $seconds s each" >&2
+    telemetry_run "$prefix.telemetry"
   done
   if [ -n "$stress" ]; then kill "$stress"; wait "$stress" 2> /dev/null || true; fi
 done
@@ -211,6 +234,19 @@ def cyclictest(path):
         return float(mx)
     return {"p50": pct(0.5), "p99": pct(0.99), "p999": pct(0.999), "max": float(mx), "samples": total}
 
+def ddsperf(path):
+    # Its ping prints one line a second: "... size 128 mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"
+    # (round trips). The run's one-way figures: the median of the seconds' medians and 99 %, the
+    # largest max, halved.
+    p50, p99, mx = [], [], []
+    for line in open(path):
+        f = line.split()
+        if "50%" in f and "max" in f:
+            value = lambda key: float(f[f.index(key) + 1].rstrip("us"))
+            p50.append(value("50%")); p99.append(value("99%")); mx.append(value("max"))
+    if not p50: raise SystemExit(f"peers.sh: no ddsperf statistics in {path}")
+    return {"p50": statistics.median(p50) / 2, "p99": statistics.median(p99) / 2, "max": max(mx) / 2, "seconds": len(p50)}
+
 def linuxcnc(path):
     rows = [list(map(int, line.split())) for line in open(path)][warmup:]
     lateness, acc = [], 0
@@ -241,6 +277,11 @@ for load in (0, 1):
         run["sensor_path_rotorlabd_us"] = age
         run["sensor_path_iceoryx_half_rtt_us"] = {k: rtt[k] / 2 for k in KEYS}
         run["sensor_path_rotorlabd_over_iceoryx"] = {k: round(age[k] / (rtt[k] / 2), 3) for k in KEYS}
+        state = json.load(open(p + ".telemetry.state.json"))["age_us"]
+        dp = ddsperf(p + ".telemetry.ddsperf.txt")
+        run["telemetry_state_age_us"] = state
+        run["telemetry_ddsperf_one_way_us"] = dp
+        run["telemetry_rotorlabd_over_ddsperf"] = {k: round(state[k] / dp[k], 3) for k in ("p50", "p99", "max")}
         for peer, name in (("linuxcnc_us", "linuxcnc"), ("cyclictest_us", "cyclictest")):
             run[f"rotorlabd_over_{name}"] = {k: round(run["rotorlabd_us"][k] / run[peer][k], 3) if run[peer][k] > 0 else None for k in KEYS}
         runs[load].append(run)
@@ -256,13 +297,19 @@ for load in (0, 1):
                        ("linuxcnc_thread_us", "work: LinuxCNC thread"), ("rotorlabd_cycle_us", "work: rotorlabd cycle"),
                        ("sensor_path_iceoryx_half_rtt_us", "sensor path: iceoryx half RTT"), ("sensor_path_rotorlabd_us", "sensor path: rotorlabd age")):
         print(f"{label:34} " + " ".join(f"{statistics.median(r[key][k] for r in rs):{9 if k == 'max' else 8}.1f}" for k in KEYS))
-    for name in ("linuxcnc", "cyclictest", "sensor_path_rotorlabd_over_iceoryx"):
-        field = name if name.startswith("sensor") else f"rotorlabd_over_{name}"
+    def median_of(key, k):
+        v = [r[key][k] for r in rs if k in r[key]]
+        return f"{statistics.median(v):{9 if k == 'max' else 8}.1f}" if v else f"{'-':>{9 if k == 'max' else 8}}"
+    for key, label in (("telemetry_ddsperf_one_way_us", "telemetry: ddsperf one way"), ("telemetry_state_age_us", "telemetry: rotorlabd State age")):
+        print(f"{label:34} " + " ".join(median_of(key, k) for k in KEYS))
+    for name in ("linuxcnc", "cyclictest", "sensor_path_rotorlabd_over_iceoryx", "telemetry_rotorlabd_over_ddsperf"):
+        field = name if "_over_" in name and not name in ("linuxcnc", "cyclictest") else f"rotorlabd_over_{name}"
         cells = []
         for k in KEYS:
-            v = [r[field][k] for r in rs if r[field][k] is not None]
+            v = [r[field][k] for r in rs if r[field].get(k) is not None]
             cells.append(f"{statistics.median(v):.2f} [{min(v):.2f}, {max(v):.2f}]" if v else "-")
-        label = "sensor path: rotorlabd / iceoryx" if name.startswith("sensor") else "wake: rotorlabd / " + name
+        label = {"sensor_path_rotorlabd_over_iceoryx": "sensor path: rotorlabd / iceoryx",
+                 "telemetry_rotorlabd_over_ddsperf": "telemetry: rotorlabd / ddsperf"}.get(name, "wake: rotorlabd / " + name)
         print(f"{label:34} " + "  ".join(cells))
     summary = {"load": rs[0]["load"], "runs": len(rs)}
     for name in ("linuxcnc", "cyclictest"):
@@ -270,5 +317,7 @@ for load in (0, 1):
         summary[f"p999_rotorlabd_over_{name}"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
     v = [r["sensor_path_rotorlabd_over_iceoryx"]["p50"] for r in rs]
     summary["p50_sensor_path_rotorlabd_over_iceoryx"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
+    v = [r["telemetry_rotorlabd_over_ddsperf"]["p50"] for r in rs]
+    summary["p50_telemetry_rotorlabd_over_ddsperf"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
     print(json.dumps(summary))
 PY

@@ -100,6 +100,8 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   // two halves). So nothing leaves the ring until a reader has matched (at most 10 s); meanwhile
   // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills.
   bool reader_matched = !config_.telemetry.lossless;
+  const bool simulated_time = config_.executive.timing == config::Timing::kLockstep;
+  const int64_t realtime_offset_ns = RealtimeNowNs() - MonotonicNowNs();  // start_ns is CLOCK_MONOTONIC
   const auto hold_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   TelemetryRecord rec;
   while (true) {
@@ -132,7 +134,10 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
       ipc::BindSequence(s.r, rec.r, rec.n_r);
       ipc::BindSequence(s.u, rec.u, rec.n_u);
       ipc::CopyString(s.controller, names_.Name(rec.controller_slot));
-      (void)state_writer_.Write(&s);
+      // Its source timestamp is the RT thread's wake-up of that cycle, so that a reader sees the
+      // whole path's age (the ring, this thread, DDS); simulated time (lockstep) has no wall clock.
+      if (simulated_time) (void)state_writer_.Write(&s);
+      else (void)state_writer_.WriteAt(&s, start_ns + rec.t_ns + realtime_offset_ns);
     }
     if (took) latest_.Set(rec);  // the batch's last record; fresh_cycle > 0 for all after the first fresh one
     if (std::chrono::steady_clock::now() >= next_status) {

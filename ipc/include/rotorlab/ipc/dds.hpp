@@ -93,6 +93,9 @@ class DdsWriter {
   DdsWriter(const DdsParticipant& p, const dds_topic_descriptor_t* type, const char* topic, TopicQos qos, QosExtras extras = {});
   /// Not realtime-safe (serialization, sockets). Returns false on a DDS error.
   bool Write(const void* sample) noexcept { return dds_write(writer_.get(), sample) >= 0; }
+  /// The same with the sample's source timestamp set [ns since 1970, CLOCK_REALTIME] instead of
+  /// the time of the call: when the data was produced. Not realtime-safe.
+  bool WriteAt(const void* sample, int64_t source_time_ns) noexcept { return dds_write_ts(writer_.get(), sample, source_time_ns) >= 0; }
   /// Readers currently matched (discovered and compatible). Not realtime-safe.
   [[nodiscard]] uint32_t MatchedReaders() const noexcept;
   /// Matched readers whose USER_DATA is `user_data` exactly ("": those without). Not realtime-safe.
