@@ -27,20 +27,16 @@ work=$(mktemp -d /tmp/rotorlab-bench-latency-XXXXXX)
 rig="bench-latency-$$"
 domain=48
 pids=()
-started_roudi=""
+source "$src/bench/roudi.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
-  if [ -n "$started_roudi" ]; then kill "$started_roudi" 2>/dev/null || true; wait "$started_roudi" 2>/dev/null || true; fi
+  roudi_stop
   rm -rf "$work"
 }
 trap cleanup EXIT
 for tool in cyclictest python3; do command -v $tool >/dev/null || { echo "latency.sh: $tool not found (scripts/install-deps.sh installs it)" >&2; exit 1; }; done
-if ! pgrep -x iox-roudi >/dev/null; then
-  iox-roudi -l warning >"$work/roudi.log" 2>&1 &
-  started_roudi=$!
-  for _ in $(seq 100); do [ -e /dev/shm/iceoryx_mgmt ] && break; sleep 0.05; done
-fi
+roudi_start "$work/roudi.log"
 config() {  # $1 = file, $2 = publish_state
   sed -e "s/^name = \"trms\" .*/name = \"$rig\"/" -e "s/^domain = 0/domain = $domain/" \
       -e "s/^priority = 80 .*/priority = $prio/" -e "s/^cpu = 1 .*/cpu = $cpu/" \
@@ -79,24 +75,11 @@ run_daemon "$work/on.toml" "$work/on.json"
 echo "rotorlabd, telemetry off: $seconds s" >&2
 run_daemon "$work/off.toml" "$work/off.json"
 
-python3 - "$work/cyclictest.txt" "$work/on.json" "$work/off.json" "$load" <<'PY'
+python3 - "$work/cyclictest.txt" "$work/on.json" "$work/off.json" "$load" "$src/bench" <<'PY'
 import json, sys
-hist, overflow, total = {}, 0, 0
-mx = 0
-for line in open(sys.argv[1]):
-    if line.startswith("# Max Latencies:"): mx = int(line.split(":")[1])
-    elif line.startswith("# Histogram Overflows:"): overflow = int(line.split(":")[1])
-    elif line[:1].isdigit():
-        us, count = line.split()[:2]
-        hist[int(us)] = int(count)
-total = sum(hist.values()) + overflow
-def pct(q):
-    rank, cum = q * total, 0
-    for us in sorted(hist):
-        cum += hist[us]
-        if cum >= rank: return float(us)
-    return float(mx)
-ct = {"p50": pct(0.5), "p99": pct(0.99), "p999": pct(0.999), "max": float(mx), "samples": total}
+sys.path.insert(0, sys.argv[5])
+from cyclictest_hist import percentiles
+ct = percentiles(sys.argv[1])
 on = json.load(open(sys.argv[2]))["timing"]
 off = json.load(open(sys.argv[3]))["timing"]
 won, woff = on["wake_latency_us"], off["wake_latency_us"]

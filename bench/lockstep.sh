@@ -10,22 +10,18 @@ seconds=${2:-60}
 src=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d /tmp/rotorlab-bench-lockstep-XXXXXX)
 rig="bench-lockstep-$$"
-started_roudi=""
+source "$src/bench/roudi.sh"
 cleanup() {
   # Only the benchmark's own processes are waited for: a bare `wait` would also wait for the RouDi
   # this script started, which runs until it is killed below.
   for p in "${pong:-}" "${daemon:-}"; do
     [ -n "$p" ] && { kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; } || true
   done
-  [ -n "$started_roudi" ] && kill "$started_roudi" 2>/dev/null && wait "$started_roudi" 2>/dev/null || true
+  roudi_stop
   rm -rf "$work"
 }
 trap cleanup EXIT
-if ! pgrep -x iox-roudi >/dev/null; then
-  iox-roudi -l warning >"$work/roudi.log" 2>&1 &
-  started_roudi=$!
-  for _ in $(seq 100); do [ -e /dev/shm/iceoryx_mgmt ] && break; sleep 0.05; done
-fi
+roudi_start "$work/roudi.log"
 sed -e "s/^name = \"trms-lockstep\"/name = \"$rig\"/" -e "s/^domain = 0/domain = 43/" "$src/config/trms-lockstep.toml" >"$work/rig.toml"
 
 # Reference: the bare iceoryx round trip at the simulator's priority.

@@ -56,20 +56,16 @@ chmod 755 "$work"
 rig="bench-peers-$$"
 domain=49
 pids=()
-started_roudi=""
+source "$src/bench/roudi.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2> /dev/null || true; done
   pkill -x rtapi_app 2> /dev/null || true
-  if [ -n "$started_roudi" ]; then kill "$started_roudi" 2> /dev/null || true; wait "$started_roudi" 2> /dev/null || true; fi
+  roudi_stop
   rm -rf "$work"
 }
 trap cleanup EXIT
-if ! pgrep -x iox-roudi > /dev/null; then
-  iox-roudi -l warning > "$work/roudi.log" 2>&1 &
-  started_roudi=$!
-  for _ in $(seq 100); do [ -e /dev/shm/iceoryx_mgmt ] && break; sleep 0.05; done
-fi
+roudi_start "$work/roudi.log"
 mkdir "$work/rtapi" && chown nobody "$work/rtapi"  # rtapi_app's socket, made as its fallback user
 cc -O2 -shared -fPIC -o "$work/rlimit_shim.so" "$src/bench/peers/rlimit_shim.c" -ldl
 cc -O2 -o "$work/tsc_hz" "$src/bench/peers/tsc_hz.c"
@@ -206,8 +202,10 @@ for load in 0 1; do
   if [ -n "$stress" ]; then kill "$stress"; wait "$stress" 2> /dev/null || true; fi
 done
 
-python3 - "$work" "$repeats" "$warmup" "$tsc_hz" "$seconds" "$prio" "$cpu" << 'PY'
+python3 - "$work" "$repeats" "$warmup" "$tsc_hz" "$seconds" "$prio" "$cpu" "$src/bench" << 'PY'
 import json, statistics, sys
+sys.path.insert(0, sys.argv[8])
+from cyclictest_hist import percentiles as cyclictest
 work, repeats, warmup, tsc_hz, seconds, prio, cpu = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4]), sys.argv[5], sys.argv[6], sys.argv[7]
 KEYS = ("p50", "p99", "p999", "max")
 
@@ -216,23 +214,6 @@ def percentiles(values):
     n = len(s)
     pick = lambda q: s[min(n - 1, int(q * n))]
     return {"p50": pick(0.5), "p99": pick(0.99), "p999": pick(0.999), "max": s[-1], "samples": n}
-
-def cyclictest(path):
-    hist, overflow, mx = {}, 0, 0
-    for line in open(path):
-        if line.startswith("# Max Latencies:"): mx = int(line.split(":")[1])
-        elif line.startswith("# Histogram Overflows:"): overflow = int(line.split(":")[1])
-        elif line[:1].isdigit():
-            us, count = line.split()[:2]
-            hist[int(us)] = int(count)
-    total = sum(hist.values()) + overflow
-    def pct(q):
-        rank, cum = q * total, 0
-        for us in sorted(hist):
-            cum += hist[us]
-            if cum >= rank: return float(us)
-        return float(mx)
-    return {"p50": pct(0.5), "p99": pct(0.99), "p999": pct(0.999), "max": float(mx), "samples": total}
 
 def ddsperf(path):
     # Its ping prints one line a second: "... size 128 mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"

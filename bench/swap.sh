@@ -7,11 +7,7 @@
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
 swaps=${2:-5000}
-started_roudi=""
-if ! pgrep -x iox-roudi >/dev/null; then
-  iox-roudi -l warning >/dev/null 2>&1 &
-  started_roudi=$!
-  for _ in $(seq 100); do [ -e /dev/shm/iceoryx_mgmt ] && break; sleep 0.05; done
-fi
+source "$(dirname "$0")/roudi.sh"
+roudi_start
 ROTORLAB_SWAPS=$swaps "$build/tests/hot_swap_tests" --gtest_filter='HotSwap.Storm*' 2>/dev/null | grep -E "swaps in|OK|FAILED"
-if [ -n "$started_roudi" ]; then kill "$started_roudi"; wait "$started_roudi" 2>/dev/null || true; fi
+roudi_stop
