@@ -1,7 +1,6 @@
 #include "rotorlab/daemon/command_service.hpp"
 
 #include <spdlog/spdlog.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
@@ -9,7 +8,6 @@
 #include <thread>
 
 #include "rotorlab/common/json.hpp"
-#include "rotorlab/daemon/swap_preflight.hpp"
 
 namespace rotorlab::daemon {
 namespace {
@@ -230,32 +228,16 @@ protocol::CommandOutcome CommandService::SwapOrShadow(const Request& req) {
   // the rig is refused before the daemon loads it.
   std::optional<PreflightVerdict> preflight;
   if (config_.swap.preflight) {
-    PreflightRequest q;
-    q.deployment_path = deployment_path_;
-    q.controller = cfg->name;
-    q.params = store_.history(cfg->name).back();
-    q.from = latest_.Get();
-    q.seconds = config_.swap.preflight_s;
-    struct stat before {}, after {};
     try {
-      q.library = store_.PluginFile(*cfg);
-    } catch (const std::exception& e) {
+      preflight = Preflight(*cfg);
+    } catch (const std::exception& e) {  // no such plugin file
       return Refused(CommandResult::kRefused, e.what());
     }
-    (void)stat(q.library.c_str(), &before);
-    preflight = RunSwapPreflight(q);
-    (void)stat(q.library.c_str(), &after);
-    log_.Report(preflight->passed ? Severity::kInfo : Severity::kWarning, "preflight", stats_.cycle.load(),
-                fmt::format("'{}' ({}) {} its preflight in {:.0f} ms{}", cfg->name, q.library, preflight->passed ? "passed" : "failed", preflight->took_ms,
-                            preflight->passed ? "" : ": " + preflight->reason));
     if (!preflight->passed) {
-      auto out = Refused(CommandResult::kRefused, "'" + req.target + "' refused by its preflight (" + fmt::format("{:.0f} ms", preflight->took_ms) + "): " + preflight->reason +
-                                                      "; '" + active + "' keeps running");
+      auto out = Refused(CommandResult::kRefused, fmt::format("'{}' refused by its preflight ({:.0f} ms): {}; '{}' keeps running", req.target,
+                                                              preflight->took_ms, preflight->reason, active));
       out.text = PreflightJson(*preflight);
       return out;
-    }
-    if (before.st_mtim.tv_sec != after.st_mtim.tv_sec || before.st_mtim.tv_nsec != after.st_mtim.tv_nsec || before.st_size != after.st_size) {
-      return Refused(CommandResult::kRefused, q.library + " changed during its preflight: swap again to check the new file");
     }
   }
   RtRequest msg;
@@ -294,6 +276,21 @@ protocol::CommandOutcome CommandService::SwapOrShadow(const Request& req) {
     param_version_.store(store_.history(req.target).size());
   }
   return out;
+}
+
+PreflightVerdict CommandService::Preflight(const config::ControllerConfig& cfg) {
+  PreflightRequest q;
+  q.deployment_path = deployment_path_;
+  q.controller = cfg.name;
+  q.params = store_.history(cfg.name).back();
+  q.library = store_.PluginFile(cfg);
+  q.from = latest_.Get();
+  q.seconds = config_.swap.preflight_s;
+  PreflightVerdict v = RunSwapPreflight(q);
+  log_.Report(v.passed ? Severity::kInfo : Severity::kWarning, "preflight", stats_.cycle.load(),
+              fmt::format("'{}' ({}) {} its preflight in {:.0f} ms{}", cfg.name, q.library, v.passed ? "passed" : "failed", v.took_ms,
+                          v.passed ? "" : ": " + v.reason));
+  return v;
 }
 
 protocol::CommandOutcome CommandService::Params(const Request& req) {

@@ -1,6 +1,7 @@
 #include "rotorlab/daemon/swap_preflight.hpp"
 
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -62,13 +63,25 @@ std::string ParamsArgument(const std::vector<Setting>& params) {
   return out;
 }
 
-PreflightVerdict RunSwapPreflight(const PreflightRequest& q) {
-  PreflightVerdict verdict;
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// The file's identity: a copy over it during the check (a rebuild) changes one of these.
+struct FileStamp {
+  int64_t mtime_ns = -1;
+  int64_t size = -1;
+  bool operator==(const FileStamp&) const = default;
+};
+FileStamp StampOf(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return {};
+  return {static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec, static_cast<int64_t>(st.st_size)};
+}
+
+void Judge(const PreflightRequest& q, PreflightVerdict& verdict) {
   const ScratchDir scratch;
   if (scratch.path.empty()) {
     verdict.reason = "configure: no scratch directory for the preflight under " + std::filesystem::temp_directory_path().string();
-    return verdict;
+    return;
   }
   std::vector<std::string> args{q.library, "--config", q.deployment_path, "--controller", q.controller, "--seconds", Number(q.seconds), "--json"};
   if (!q.params.empty()) args.insert(args.end(), {"--params", ParamsArgument(q.params)});
@@ -80,7 +93,6 @@ PreflightVerdict RunSwapPreflight(const PreflightRequest& q) {
   const std::string report_path = scratch.path + "/report.json", errors_path = scratch.path + "/errors.txt";
   try {
     const preflight::ProcessEnd end = preflight::RunProcess(args, report_path, errors_path, preflight::ProcessLimitS(q.seconds));
-    verdict.took_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (end.kind == preflight::ProcessEnd::Kind::kCrash) {
       verdict.reason = "crash: " + end.detail;
     } else if (end.kind == preflight::ProcessEnd::Kind::kHang) {
@@ -98,8 +110,21 @@ PreflightVerdict RunSwapPreflight(const PreflightRequest& q) {
     verdict.passed = false;
     verdict.reason = std::string("configure: the preflight could not run: ") + e.what();
   }
-  if (verdict.took_ms == 0.0) verdict.took_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  while (!verdict.report_json.empty() && (verdict.report_json.back() == '\n')) verdict.report_json.pop_back();
+  while (!verdict.report_json.empty() && verdict.report_json.back() == '\n') verdict.report_json.pop_back();
+}
+
+}  // namespace
+
+PreflightVerdict RunSwapPreflight(const PreflightRequest& q) {
+  PreflightVerdict verdict;
+  const auto start = std::chrono::steady_clock::now();
+  const FileStamp before = StampOf(q.library);
+  Judge(q, verdict);
+  verdict.took_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (verdict.passed && !(StampOf(q.library) == before)) {
+    verdict.passed = false;
+    verdict.reason = "changed: " + q.library + " was replaced during its check; swap again to check the new file";
+  }
   return verdict;
 }
 

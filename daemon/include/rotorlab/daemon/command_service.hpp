@@ -19,6 +19,7 @@
 #include "rotorlab/daemon/event_log.hpp"
 #include "rotorlab/daemon/latest_state.hpp"
 #include "rotorlab/daemon/rt_messages.hpp"
+#include "rotorlab/daemon/swap_preflight.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
 #include "rotorlab/protocol/command.hpp"
 
@@ -62,6 +63,8 @@ class CommandService {
   Outcome Stop(const Request& req);
   Outcome Reference(const Request& req);
   Outcome SwapOrShadow(const Request& req);
+  /// A candidate's check before it is loaded ([swap] preflight), logged. @throws std::runtime_error (no plugin file).
+  PreflightVerdict Preflight(const config::ControllerConfig& cfg);
   Outcome Params(const Request& req);
 
   const config::Deployment& config_;

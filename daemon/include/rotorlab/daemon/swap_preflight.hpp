@@ -34,7 +34,8 @@ struct PreflightRequest {
   double seconds = 5.0;         ///< simulated closed-loop time [s]
 };
 
-/// Run the check. Never throws: a check that cannot run is a failed verdict saying why.
+/// Run the check. Never throws: a check that cannot run is a failed verdict saying why, and so is
+/// a library file replaced while it was checked (reason "changed: ...").
 PreflightVerdict RunSwapPreflight(const PreflightRequest& request);
 
 /// Settings as rotorlab-preflight's --params reads them: k=v,k=[a,b] (text values as they are).
