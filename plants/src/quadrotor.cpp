@@ -93,8 +93,10 @@ void Quadrotor::RestState(std::span<double> x) const noexcept {
 void Quadrotor::PlaceAt(std::span<const double> y, std::span<double> x) const noexcept {
   // The outputs are the pose (x, y, z, roll, pitch, yaw), in the order of the first six states.
   static_assert(kXOut == 0 && kYawOut == 5 && kX == 0 && kYaw == 5 && kXRate == 6 && kYawRate == 11);
+  double now[kNumOutputs] = {};
+  Output(x, now);
   for (size_t i = 0; i < kNumOutputs; ++i) {
-    x[kX + i] = y[kXOut + i];
+    x[kX + i] += y[kXOut + i] - now[i];
     x[kXRate + i] = 0.0;
   }
 }

@@ -116,3 +116,18 @@ TEST(Quadrotor, LinearizationAtHover) {
   EXPECT_NEAR(ss.B(kW1, 0), 1.0 / p.motor_tau_s, 1e-6);
   EXPECT_EQ(ss.C.rows(), 6);
 }
+
+// PlaceAt: the pose where the outputs say, at rest; the rotors as they were.
+TEST(Quadrotor, PlaceAtSetsThePoseAtRest) {
+  const Quadrotor plant(QuadParams{});
+  std::array<double, kNumStates> x{};
+  x[kXRate] = 1.0;
+  x[kW1] = 600.0;
+  const std::array<double, kNumOutputs> want{0.5, -0.2, 1.0, 0.05, -0.05, 0.3};
+  plant.PlaceAt(want, x);
+  std::array<double, kNumOutputs> y{};
+  plant.Output(x, y);
+  for (size_t i = 0; i < kNumOutputs; ++i) EXPECT_NEAR(y[i], want[i], 1e-15) << i;
+  EXPECT_EQ(x[kXRate], 0.0);
+  EXPECT_EQ(x[kW1], 600.0);
+}

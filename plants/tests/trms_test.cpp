@@ -165,6 +165,28 @@ TEST(TrmsTB, RestReferencedElevation) {
   EXPECT_NEAR(u[kMain], 0.6929, 6e-5);
 }
 
+// PlaceAt moves the stopped coordinates until the outputs read what was asked, at rest, through
+// the output's offset (the swap preflight's --from, the certificate's operating point).
+TEST(TrmsTB, PlaceAtReadsBackTheOutputsThroughTheOffset) {
+  TbParams p;
+  p.elevation_offset_rad = -RestElevation(p);
+  const TrmsTB plant(p);
+  std::array<double, kNumStates> x{};
+  std::array<double, kNumInputs> u{};
+  ASSERT_TRUE(plant.Trim(0.2, x, u).ok());
+  x[kAzRate] = 0.3;
+  x[kElRate] = -0.2;
+  const std::array<double, kNumOutputs> want{0.4, 0.25};
+  plant.PlaceAt(want, x);
+  std::array<double, kNumOutputs> y{};
+  plant.Output(x, y);
+  EXPECT_NEAR(y[kAzOut], 0.4, 1e-15);
+  EXPECT_NEAR(y[kElOut], 0.25, 1e-15);
+  EXPECT_NEAR(x[kEl], 0.25 - p.elevation_offset_rad, 1e-15) << "the state is the output less its offset";
+  EXPECT_EQ(x[kAzRate], 0.0);
+  EXPECT_EQ(x[kElRate], 0.0);
+}
+
 // D6: the S1 parameter set swaps the friction and rotor-inertia values.
 TEST(TrmsTB, S1ParameterSet) {
   TbParams p;

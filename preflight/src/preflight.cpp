@@ -502,11 +502,7 @@ Report Run(const Options& o, const GuardHooks& hooks) {
   if (trim_out < 0 || !plant->Trim(report.reference[static_cast<size_t>(trim_out)], x_op, u_op)) {
     report.certificate_note = "no trim at the reference: not certified";
   } else {
-    plant->Output(x_op, y_op);
-    for (const plants::MechanicalStop& stop : plant->stops()) {  // the other stopped coordinates where the reference has them
-      if (static_cast<int>(stop.output) == trim_out) continue;
-      x_op[stop.position_state] += report.reference[stop.output] - y_op[stop.output];
-    }
+    plant->PlaceAt(report.reference, x_op);  // the other measured coordinates where the reference has them
     plant->Output(x_op, y_op);
     try {
       control::StateSpace lin = plants::Linearize(*plant, Eigen::Map<const Eigen::VectorXd>(x_op.data(), static_cast<Eigen::Index>(x_op.size())),

@@ -14,6 +14,7 @@
 #include <string_view>
 
 #include "rotorlab/common/result.hpp"
+#include "rotorlab/common/signal_limits.hpp"
 
 namespace rotorlab::plants {
 
@@ -102,11 +103,15 @@ class Plant {
   }
 
   /// Move a state `x` (a trim, say) to the outputs `y`: every coordinate an output measures
-  /// directly takes its value, at rest (the stops' coordinates; the quadrotor's pose). The
-  /// swap preflight starts its simulation so from the rig's last measured outputs. Realtime-safe.
+  /// directly moves until that output reads y, at rest (the stops' coordinates; the quadrotor's
+  /// pose), through Output, so an output's offset (the TRMS' elevation_zero = "rest") is kept.
+  /// The swap preflight starts its simulation so from the rig's last measured outputs, the
+  /// certificate linearizes so at the reference. Realtime-safe.
   virtual void PlaceAt(std::span<const double> y, std::span<double> x) const noexcept {
+    double now[kMaxSignals] = {};
+    Output(x, std::span<double>(now, num_outputs()));
     for (const MechanicalStop& s : stops()) {
-      x[s.position_state] = y[s.output];
+      x[s.position_state] += y[s.output] - now[s.output];
       x[s.rate_state] = 0.0;
     }
   }
