@@ -27,7 +27,7 @@ work=$(mktemp -d /tmp/rotorlab-bench-latency-XXXXXX)
 rig="bench-latency-$$"
 domain=48
 pids=()
-source "$src/bench/roudi.sh"
+source "$src/bench/stack.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
@@ -61,15 +61,7 @@ load_text="rotorlab-sim"
 echo "cyclictest: $seconds s at ${interval_us} us, SCHED_FIFO $prio, cpu $cpu, load: $load_text" >&2
 cyclictest -m -p "$prio" -a "$cpu" -i "$interval_us" -l "$loops" -h 20000 -q -t 1 >"$work/cyclictest.txt" 2>&1
 
-run_daemon() {  # $1 = config, $2 = output json
-  "$build/bin/rotorlabd" --config "$1" >/dev/null 2>"$work/daemon.err" &
-  local d=$!
-  sleep 2
-  "$build/bin/rotorlab" timing reset -c "$1" >/dev/null
-  sleep "$seconds"
-  "$build/bin/rotorlab" status -c "$1" --json >"$2"
-  kill -TERM "$d"; wait "$d" || true
-}
+run_daemon() { daemon_timing_run "$build" "$1" "$seconds" "$2" "$work/daemon.err"; }  # $1 = config, $2 = output json
 echo "rotorlabd, telemetry on: $seconds s" >&2
 run_daemon "$work/on.toml" "$work/on.json"
 echo "rotorlabd, telemetry off: $seconds s" >&2

@@ -10,7 +10,7 @@ seconds=${2:-60}
 src=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d /tmp/rotorlab-bench-lockstep-XXXXXX)
 rig="bench-lockstep-$$"
-source "$src/bench/roudi.sh"
+source "$src/bench/stack.sh"
 cleanup() {
   # Only the benchmark's own processes are waited for: a bare `wait` would also wait for the RouDi
   # this script started, which runs until it is killed below.

@@ -56,7 +56,7 @@ chmod 755 "$work"
 rig="bench-peers-$$"
 domain=49
 pids=()
-source "$src/bench/roudi.sh"
+source "$src/bench/stack.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2> /dev/null || true; done
@@ -135,17 +135,7 @@ linuxcnc_run() {  # $1 = output prefix
   mv "$work/linuxcnc.txt" "$out.txt"
 }
 
-rotorlabd_run() {  # $1 = output json, $2 = deployment
-  local config=${2:-$work/rig.toml}
-  "$build/bin/rotorlabd" --config "$config" > /dev/null 2> "$work/daemon.err" &
-  local d=$!
-  sleep 2
-  "$build/bin/rotorlab" timing reset -c "$config" > /dev/null
-  sleep "$seconds"
-  "$build/bin/rotorlab" status -c "$config" --json > "$1"
-  kill -TERM "$d"
-  wait "$d" || true
-}
+rotorlabd_run() { daemon_timing_run "$build" "${2:-$work/rig.toml}" "$seconds" "$1" "$work/daemon.err"; }  # $1 = output json, $2 = deployment
 
 # The telemetry path: State's age at a monitor on this host (rotorlab-bench-state-latency: the take
 # less the source timestamp, which rotorlabd sets to the RT thread's wake-up of the cycle), against
@@ -283,14 +273,13 @@ for load in (0, 1):
         return f"{statistics.median(v):{9 if k == 'max' else 8}.1f}" if v else f"{'-':>{9 if k == 'max' else 8}}"
     for key, label in (("telemetry_ddsperf_one_way_us", "telemetry: ddsperf one way"), ("telemetry_state_age_us", "telemetry: rotorlabd State age")):
         print(f"{label:34} " + " ".join(median_of(key, k) for k in KEYS))
-    for name in ("linuxcnc", "cyclictest", "sensor_path_rotorlabd_over_iceoryx", "telemetry_rotorlabd_over_ddsperf"):
-        field = name if "_over_" in name and not name in ("linuxcnc", "cyclictest") else f"rotorlabd_over_{name}"
+    ratios = {"rotorlabd_over_linuxcnc": "wake: rotorlabd / linuxcnc", "rotorlabd_over_cyclictest": "wake: rotorlabd / cyclictest",
+              "sensor_path_rotorlabd_over_iceoryx": "sensor path: rotorlabd / iceoryx", "telemetry_rotorlabd_over_ddsperf": "telemetry: rotorlabd / ddsperf"}
+    for field, label in ratios.items():
         cells = []
         for k in KEYS:
             v = [r[field][k] for r in rs if r[field].get(k) is not None]
             cells.append(f"{statistics.median(v):.2f} [{min(v):.2f}, {max(v):.2f}]" if v else "-")
-        label = {"sensor_path_rotorlabd_over_iceoryx": "sensor path: rotorlabd / iceoryx",
-                 "telemetry_rotorlabd_over_ddsperf": "telemetry: rotorlabd / ddsperf"}.get(name, "wake: rotorlabd / " + name)
         print(f"{label:34} " + "  ".join(cells))
     summary = {"load": rs[0]["load"], "runs": len(rs)}
     for name in ("linuxcnc", "cyclictest"):

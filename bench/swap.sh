@@ -7,7 +7,7 @@
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
 swaps=${2:-5000}
-source "$(dirname "$0")/roudi.sh"
+source "$(dirname "$0")/stack.sh"
 roudi_start
 ROTORLAB_SWAPS=$swaps "$build/tests/hot_swap_tests" --gtest_filter='HotSwap.Storm*' 2>/dev/null | grep -E "swaps in|OK|FAILED"
 roudi_stop
