@@ -11,8 +11,11 @@
 #   4. the sensor path: rotorlabd in sensor timing (woken by each sample), its sample age (the
 #      simulator's publish to the executive's wake-up), against iceoryx's floor: half the round
 #      trip of rotorlab-bench-pingpong (the same message types, one per period, same priority);
-#   5. the telemetry path: State's age at a monitor on this host (rotorlab-bench-state-latency)
-#      against Cyclone's ddsperf ping/pong at State's rate, size and QoS (one way: half its RTT).
+#   5. the telemetry path: State's age at a monitor (rotorlab-bench-state-latency) against
+#      Cyclone's ddsperf ping/pong at State's rate, size and QoS (one way: half its RTT), on this
+#      host's loopback and across a veth pair between two network namespaces (the remote-monitor
+#      test's setup, tests/support/netns_rtps.sh): rotorlabd and the pong in one, the monitor and
+#      the ping in the other; and on loopback with State at every cycle against ddsperf at 1 kHz.
 # rotorlab-sim runs in real time throughout (the load a deployment has). Each run is S seconds.
 #
 # LinuxCNC 2.9.0~pre1 (Debian 12) goes real-time only if rtapi_app is setuid root, the kernel is
@@ -32,22 +35,25 @@
 #
 # Prints one JSON line per run, then the table: per load, the median over repeats of each
 # percentile, and the ratios rotorlabd / LinuxCNC and rotorlabd / cyclictest (median and range).
-# Usage: bench/peers.sh [--build DIR] [--seconds S] [--repeats N] [--cpu C] [--priority P]
+# The wake-up runs last S seconds (--seconds, 60 000 periods by default); the sensor and telemetry
+# paths' runs P seconds each (--path-seconds: 20 000 samples, 2000 States at 100 Hz).
+# Usage: bench/peers.sh [--build DIR] [--seconds S] [--path-seconds P] [--repeats N] [--cpu C] [--priority P]
 set -euo pipefail
-build=build seconds=60 repeats=5 cpu=1 prio=98
+build=build seconds=60 path_seconds=20 repeats=5 cpu=1 prio=98
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
     --seconds) seconds=$2; shift 2 ;;
+    --path-seconds) path_seconds=$2; shift 2 ;;
     --repeats) repeats=$2; shift 2 ;;
     --cpu) cpu=$2; shift 2 ;;
     --priority) prio=$2; shift 2 ;;
-    *) echo "usage: $0 [--build DIR] [--seconds S] [--repeats N] [--cpu C] [--priority P]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--build DIR] [--seconds S] [--path-seconds P] [--repeats N] [--cpu C] [--priority P]" >&2; exit 2 ;;
   esac
 done
 build=$(cd "$build" && pwd)
 src=$(cd "$(dirname "$0")/.." && pwd)
-for tool in cyclictest halrun halsampler ddsperf stress-ng python3 cc; do
+for tool in cyclictest halrun halsampler ddsperf stress-ng python3 cc ip; do
   command -v "$tool" > /dev/null || { echo "peers.sh: $tool not found (scripts/install-deps.sh --bench installs it)" >&2; exit 1; }
 done
 [ "$(id -u)" -eq 0 ] || { echo "peers.sh: needs root (SCHED_FIFO for all three)" >&2; exit 1; }
@@ -56,11 +62,14 @@ chmod 755 "$work"
 rig="bench-peers-$$"
 domain=49
 pids=()
+ns_rig=rl-bench-rig-$$ ns_lab=rl-bench-lab-$$
 source "$src/bench/stack.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2> /dev/null || true; done
   pkill -x rtapi_app 2> /dev/null || true
+  ip netns del "$ns_rig" 2> /dev/null || true
+  ip netns del "$ns_lab" 2> /dev/null || true
   roudi_stop
   rm -rf "$work"
 }
@@ -78,6 +87,29 @@ sed -e "s/^name = \"trms\" .*/name = \"$rig\"/" -e "s/^domain = 0/domain = $doma
 sed -e 's/^timing = "timer" .*/timing = "sensor"/' "$work/rig.toml" > "$work/sensor.toml"
 grep -q '^timing = "sensor"' "$work/sensor.toml" || { echo "peers.sh: could not set the sensor timing" >&2; exit 1; }
 grep -q "^priority = $prio" "$work/rig.toml" && grep -q "^cpu = $cpu" "$work/rig.toml" || { echo "peers.sh: could not set the rig's priority and CPU" >&2; exit 1; }
+# The veth pair for the remote telemetry path (10.78.0.1 the rig's side, .2 the monitor's), and each
+# side's Cyclone configuration: its interface, unicast discovery to the other side.
+ip netns add "$ns_rig" && ip netns add "$ns_lab" || { echo "peers.sh: cannot create network namespaces" >&2; exit 1; }
+ip link add "rlbr$$" type veth peer name "rlbl$$"
+ip link set "rlbr$$" netns "$ns_rig"
+ip link set "rlbl$$" netns "$ns_lab"
+ip -n "$ns_rig" addr add 10.78.0.1/24 dev "rlbr$$"
+ip -n "$ns_lab" addr add 10.78.0.2/24 dev "rlbl$$"
+for ns in "$ns_rig" "$ns_lab"; do ip -n "$ns" link set lo up; done
+ip -n "$ns_rig" link set "rlbr$$" up
+ip -n "$ns_lab" link set "rlbl$$" up
+veth_uri() {  # interface peer
+  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"$2\"/></Peers></Discovery></Domain></CycloneDDS>"
+}
+rig_uri=$(veth_uri "rlbr$$" 10.78.0.2)
+lab_uri=$(veth_uri "rlbl$$" 10.78.0.1)
+sed -e 's/^loopback = true .*/loopback = false/' "$work/rig.toml" > "$work/veth.toml"
+# State at every cycle (1 kHz) on loopback, against ddsperf at 1 kHz: how much of the 100 Hz
+# figures is the machine waking idle CPUs (docs/performance.md).
+sed -e 's/^state_decimation = 10 .*/state_decimation = 1/' "$work/rig.toml" > "$work/rig-1khz.toml"
+grep -q '^state_decimation = 1$' "$work/rig-1khz.toml" || { echo "peers.sh: could not set State to every cycle" >&2; exit 1; }
+grep -q '^loopback = false' "$work/veth.toml" || { echo "peers.sh: could not switch the deployment off loopback DDS" >&2; exit 1; }
+
 warmup=2000  # cycles dropped at the start of each run (rotorlabd: the 2 s before its timing reset)
 loops=$((seconds * 1000))
 
@@ -135,23 +167,33 @@ linuxcnc_run() {  # $1 = output prefix
   mv "$work/linuxcnc.txt" "$out.txt"
 }
 
-rotorlabd_run() { daemon_timing_run "$build" "${2:-$work/rig.toml}" "$seconds" "$1" "$work/daemon.err"; }  # $1 = output json, $2 = deployment
+rotorlabd_run() { daemon_timing_run "$build" "${2:-$work/rig.toml}" "${3:-$seconds}" "$1" "$work/daemon.err"; }  # $1 = output json, $2 = deployment, $3 = seconds
 
-# The telemetry path: State's age at a monitor on this host (rotorlab-bench-state-latency: the take
-# less the source timestamp, which rotorlabd sets to the RT thread's wake-up of the cycle), against
+# The telemetry path: State's age at a monitor (rotorlab-bench-state-latency: the take less the
+# source timestamp, which rotorlabd sets to the RT thread's push of that cycle's record), against
 # Cyclone's own ddsperf ping/pong at State's rate (100 Hz), size and QoS (best effort), one way =
-# half its round trip, both on the loopback configuration rotorlab uses.
+# half its round trip. On loopback (the configuration rotorlab uses) and across the veth.
 dds_uri='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
-telemetry_run() {  # $1 = output prefix
-  "$build/bin/rotorlabd" --config "$work/rig.toml" > /dev/null 2> "$work/daemon.err" &
+telemetry_run() {  # $1 = output prefix, $2 = "loopback" | "loopback-1khz" | "veth"
+  local rig_side=() lab_side=() deployment=$work/rig.toml loopback=true rate=100Hz
+  [ "$2" = loopback-1khz ] && deployment=$work/rig-1khz.toml rate=1000Hz
+  if [ "$2" = veth ]; then
+    rig_side=(ip netns exec "$ns_rig" env "CYCLONEDDS_URI=$rig_uri")
+    lab_side=(ip netns exec "$ns_lab" env "CYCLONEDDS_URI=$lab_uri")
+    deployment=$work/veth.toml loopback=false
+  else
+    rig_side=(env "CYCLONEDDS_URI=$dds_uri") lab_side=(env "CYCLONEDDS_URI=$dds_uri")
+  fi
+  # `ip netns exec` and env exec the program: $! is rotorlabd itself.
+  "${rig_side[@]}" "$build/bin/rotorlabd" --config "$deployment" > /dev/null 2> "$work/daemon.err" &
   local d=$!
   sleep 2
-  "$build/bench/rotorlab-bench-state-latency" --rig "$rig" --domain "$domain" --seconds "$seconds" > "$1.state.json"
+  "${lab_side[@]}" "$build/bench/rotorlab-bench-state-latency" --rig "$rig" --domain "$domain" --loopback "$loopback" --seconds "$path_seconds" > "$1.state.json"
   kill -TERM "$d"
   wait "$d" || true
-  CYCLONEDDS_URI=$dds_uri ddsperf -i $((domain + 1)) -u pong waitset > /dev/null 2>&1 &
+  "${rig_side[@]}" ddsperf -i $((domain + 1)) -u pong waitset > /dev/null 2>&1 &
   local pong=$!
-  CYCLONEDDS_URI=$dds_uri ddsperf -i $((domain + 1)) -u -D "$seconds" ping 100Hz size 128 waitset > "$1.ddsperf.txt" 2>&1 || true
+  "${lab_side[@]}" ddsperf -i $((domain + 1)) -u -D "$path_seconds" ping "$rate" size 128 waitset > "$1.ddsperf.txt" 2>&1 || true
   kill "$pong" 2> /dev/null || true
   wait "$pong" 2> /dev/null || true
 }
@@ -162,7 +204,7 @@ pingpong_run() {  # $1 = output json
   "$build/bench/rotorlab-bench-pingpong" --role pong --rig "$rig-pp" --priority "$prio" > /dev/null 2>&1 &
   local pong=$!
   sleep 0.5
-  "$build/bench/rotorlab-bench-pingpong" --role ping --rig "$rig-pp" --priority "$prio" --period-us 1000 --count "$loops" > "$1"
+  "$build/bench/rotorlab-bench-pingpong" --role ping --rig "$rig-pp" --priority "$prio" --period-us 1000 --count $((path_seconds * 1000)) > "$1"
   kill -TERM "$pong"
   wait "$pong" || true
 }
@@ -183,11 +225,13 @@ for load in 0 1; do
     cyclictest -m -p "$prio" -a "$cpu" -i 1000 -l "$loops" -h 20000 -q -t 1 > "$prefix.cyclictest.txt" 2>&1
     linuxcnc_run "$prefix.linuxcnc"
     rotorlabd_run "$prefix.rotorlabd.json"
-    echo "load $load, run $r/$repeats: the sensor path, rotorlabd (sensor timing) and iceoryx ping-pong, $seconds s each" >&2
-    rotorlabd_run "$prefix.sensor.json" "$work/sensor.toml"
+    echo "load $load, run $r/$repeats: the sensor path, rotorlabd (sensor timing) and iceoryx ping-pong, $path_seconds s each" >&2
+    rotorlabd_run "$prefix.sensor.json" "$work/sensor.toml" "$path_seconds"
     pingpong_run "$prefix.pingpong.json"
-    echo "load $load, run $r/$repeats: the telemetry path, State's age and ddsperf, $seconds s each" >&2
-    telemetry_run "$prefix.telemetry"
+    echo "load $load, run $r/$repeats: the telemetry path, State's age and ddsperf, on loopback and across a veth, $path_seconds s each" >&2
+    telemetry_run "$prefix.telemetry" loopback
+    telemetry_run "$prefix.telemetry-1khz" loopback-1khz
+    telemetry_run "$prefix.veth" veth
   done
   if [ -n "$stress" ]; then kill "$stress"; wait "$stress" 2> /dev/null || true; fi
 done
@@ -248,11 +292,12 @@ for load in (0, 1):
         run["sensor_path_rotorlabd_us"] = age
         run["sensor_path_iceoryx_half_rtt_us"] = {k: rtt[k] / 2 for k in KEYS}
         run["sensor_path_rotorlabd_over_iceoryx"] = {k: round(age[k] / (rtt[k] / 2), 3) for k in KEYS}
-        state = json.load(open(p + ".telemetry.state.json"))["age_us"]
-        dp = ddsperf(p + ".telemetry.ddsperf.txt")
-        run["telemetry_state_age_us"] = state
-        run["telemetry_ddsperf_one_way_us"] = dp
-        run["telemetry_rotorlabd_over_ddsperf"] = {k: round(state[k] / dp[k], 3) for k in ("p50", "p99", "max")}
+        for path, field in ((".telemetry", "telemetry"), (".telemetry-1khz", "telemetry_1khz"), (".veth", "veth_telemetry")):
+            state = json.load(open(p + path + ".state.json"))["age_us"]
+            dp = ddsperf(p + path + ".ddsperf.txt")
+            run[f"{field}_state_age_us"] = state
+            run[f"{field}_ddsperf_one_way_us"] = dp
+            run[f"{field}_rotorlabd_over_ddsperf"] = {k: round(state[k] / dp[k], 3) for k in ("p50", "p99", "max")}
         for peer, name in (("linuxcnc_us", "linuxcnc"), ("cyclictest_us", "cyclictest")):
             run[f"rotorlabd_over_{name}"] = {k: round(run["rotorlabd_us"][k] / run[peer][k], 3) if run[peer][k] > 0 else None for k in KEYS}
         runs[load].append(run)
@@ -262,32 +307,37 @@ print(f"\n{repeats} runs of {seconds} s per load, SCHED_FIFO {prio} on cpu {cpu}
 for load in (0, 1):
     rs = runs[load]
     print(f"\nload: {rs[0]['load']}")
-    print(f"{'':34} {'p50':>8} {'p99':>8} {'p99.9':>8} {'max':>9}")
+    print(f"{'':40} {'p50':>8} {'p99':>8} {'p99.9':>8} {'max':>9}")
     for key, label in (("cyclictest_us", "wake: cyclictest"), ("linuxcnc_us", "wake: LinuxCNC (bound)"), ("rotorlabd_us", "wake: rotorlabd"),
                        ("linuxcnc_pid_functions_us", "work: LinuxCNC 2 pid functions"), ("rotorlabd_controller_us", "work: rotorlabd controller"),
                        ("linuxcnc_thread_us", "work: LinuxCNC thread"), ("rotorlabd_cycle_us", "work: rotorlabd cycle"),
                        ("sensor_path_iceoryx_half_rtt_us", "sensor path: iceoryx half RTT"), ("sensor_path_rotorlabd_us", "sensor path: rotorlabd age")):
-        print(f"{label:34} " + " ".join(f"{statistics.median(r[key][k] for r in rs):{9 if k == 'max' else 8}.1f}" for k in KEYS))
+        print(f"{label:40} " + " ".join(f"{statistics.median(r[key][k] for r in rs):{9 if k == 'max' else 8}.1f}" for k in KEYS))
     def median_of(key, k):
         v = [r[key][k] for r in rs if k in r[key]]
         return f"{statistics.median(v):{9 if k == 'max' else 8}.1f}" if v else f"{'-':>{9 if k == 'max' else 8}}"
-    for key, label in (("telemetry_ddsperf_one_way_us", "telemetry: ddsperf one way"), ("telemetry_state_age_us", "telemetry: rotorlabd State age")):
-        print(f"{label:34} " + " ".join(median_of(key, k) for k in KEYS))
+    for key, label in (("telemetry_ddsperf_one_way_us", "telemetry lo: ddsperf one way"), ("telemetry_state_age_us", "telemetry lo: rotorlabd State age"),
+                       ("telemetry_1khz_ddsperf_one_way_us", "telemetry lo 1 kHz: ddsperf one way"), ("telemetry_1khz_state_age_us", "telemetry lo 1 kHz: rotorlabd State"),
+                       ("veth_telemetry_ddsperf_one_way_us", "telemetry veth: ddsperf one way"), ("veth_telemetry_state_age_us", "telemetry veth: rotorlabd State age")):
+        print(f"{label:40} " + " ".join(median_of(key, k) for k in KEYS))
     ratios = {"rotorlabd_over_linuxcnc": "wake: rotorlabd / linuxcnc", "rotorlabd_over_cyclictest": "wake: rotorlabd / cyclictest",
-              "sensor_path_rotorlabd_over_iceoryx": "sensor path: rotorlabd / iceoryx", "telemetry_rotorlabd_over_ddsperf": "telemetry: rotorlabd / ddsperf"}
+              "sensor_path_rotorlabd_over_iceoryx": "sensor path: rotorlabd / iceoryx", "telemetry_rotorlabd_over_ddsperf": "telemetry lo: rotorlabd / ddsperf",
+              "telemetry_1khz_rotorlabd_over_ddsperf": "telemetry lo 1 kHz: rotorlabd / ddsperf",
+              "veth_telemetry_rotorlabd_over_ddsperf": "telemetry veth: rotorlabd / ddsperf"}
     for field, label in ratios.items():
         cells = []
         for k in KEYS:
             v = [r[field][k] for r in rs if r[field].get(k) is not None]
             cells.append(f"{statistics.median(v):.2f} [{min(v):.2f}, {max(v):.2f}]" if v else "-")
-        print(f"{label:34} " + "  ".join(cells))
+        print(f"{label:40} " + "  ".join(cells))
     summary = {"load": rs[0]["load"], "runs": len(rs)}
     for name in ("linuxcnc", "cyclictest"):
         v = [r[f"rotorlabd_over_{name}"]["p999"] for r in rs]
         summary[f"p999_rotorlabd_over_{name}"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
     v = [r["sensor_path_rotorlabd_over_iceoryx"]["p50"] for r in rs]
     summary["p50_sensor_path_rotorlabd_over_iceoryx"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
-    v = [r["telemetry_rotorlabd_over_ddsperf"]["p50"] for r in rs]
-    summary["p50_telemetry_rotorlabd_over_ddsperf"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
+    for field in ("telemetry", "telemetry_1khz", "veth_telemetry"):
+        v = [r[f"{field}_rotorlabd_over_ddsperf"]["p50"] for r in rs]
+        summary[f"p50_{field}_rotorlabd_over_ddsperf"] = {"median": statistics.median(v), "min": min(v), "max": max(v)}
     print(json.dumps(summary))
 PY

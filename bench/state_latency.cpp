@@ -1,6 +1,6 @@
 // rotorlab-bench-state-latency: how old each State sample is when a monitor takes it: the time of
 // the take (CLOCK_REALTIME) less the sample's source timestamp, which rotorlabd sets to the RT
-// thread's wake-up of that cycle (so the ring, the telemetry thread and DDS are all in it). Same
+// thread's push of that cycle's record (so the ring, the telemetry thread and DDS are all in it). Same
 // host (or a network namespace of it: one clock). bench/peers.sh. Usage:
 //   rotorlab-bench-state-latency --rig R --domain D --seconds S
 // prints {"samples", "age_us": {"p50", "p99", "p999", "max", "mean"}} on stdout.

@@ -12,4 +12,4 @@ target_link_libraries(rotorlabd PRIVATE rotorlab::daemon rotorlab::logging CLI11
 rotorlab_target_defaults(rotorlabd)
 install(TARGETS rotorlabd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-rotorlab_unit_test(daemon_unit_tests SOURCES tests/safety_supervisor_test.cpp tests/swap_preflight_test.cpp DEPS rotorlab::daemon rotorlab::preflight)
+rotorlab_unit_test(daemon_unit_tests SOURCES tests/safety_supervisor_test.cpp tests/swap_preflight_test.cpp tests/state_pacer_test.cpp DEPS rotorlab::daemon rotorlab::preflight)

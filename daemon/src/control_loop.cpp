@@ -175,13 +175,15 @@ void ControlLoop::RunWith(Clock& clock, int64_t period_ns, int64_t start_ns, con
     std::copy_n(sample.y, n_y, rec.y);
     std::copy_n(reference, n_r, rec.r);
     std::copy_n(u, n_u, rec.u);
+    // The cycle ends here (sample in, command out, record made); State is stamped with it.
+    const int64_t end_ns = MonotonicNowNs();
+    rec.pushed_ns = end_ns - start_ns;
     // Lossless telemetry on simulated time: time stands still while the telemetry thread catches
     // up, so an experiment's record has every cycle.
     while (lossless_wait && out_.ring.full() && !stop.load(std::memory_order_relaxed)) rt::SleepUntilNs(MonotonicNowNs() + 20'000);
     (void)out_.ring.try_push(rec);
 
     // 7. Timing and counters.
-    const int64_t end_ns = MonotonicNowNs();
     clock.RecordWake(out_.timing, wake, sample.t_sample_ns);
     if (!Clock::kSimulatedTime && have_sample) out_.timing.sample_age.Record(wake.woke_ns - sample.t_sample_ns);
     out_.timing.cycle_time.Record(end_ns - wake.woke_ns);

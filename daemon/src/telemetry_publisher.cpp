@@ -1,12 +1,15 @@
 #include "rotorlab/daemon/telemetry_publisher.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/prctl.h>
 
 #include <chrono>
 #include <thread>
 
 #include "rotorlab/common/logging.hpp"
 #include "rotorlab/common/time.hpp"
+#include "rotorlab/daemon/state_pacer.hpp"
+#include "rotorlab/rt/periodic_timer.hpp"
 
 namespace rotorlab::daemon {
 
@@ -90,8 +93,8 @@ void TelemetryPublisher::PublishStatus(const char* mode, int64_t start_ns) {
 
 void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   const auto decimation = static_cast<uint64_t>(config_.telemetry.state_decimation);
-  const auto status_period = std::chrono::duration<double, std::milli>(config_.telemetry.status_period_ms);
-  auto next_status = std::chrono::steady_clock::now();
+  const int64_t status_period_ns = static_cast<int64_t>(1e6 * config_.telemetry.status_period_ms);
+  int64_t next_status_ns = MonotonicNowNs();
   Safety last_safety = Safety::kWaitingForSensor;
   logging::RepeatLimiter transitions(20, std::chrono::seconds(10));
 
@@ -101,13 +104,20 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills.
   bool reader_matched = !config_.telemetry.lossless;
   const bool simulated_time = config_.executive.timing == config::Timing::kLockstep;
+  // On the wall clock, wake for each State as it is due (StatePacer); on simulated time cycles
+  // come as fast as the simulator runs, and the ring is drained in batches.
+  const bool paced = !simulated_time && config_.telemetry.publish_state;
+  // Its sleeps end when asked, not up to 50 µs later (a normal thread's default timer slack).
+  if (paced) (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  StatePacer pacer(static_cast<int64_t>(static_cast<double>(decimation) * 1e9 / config_.executive.rate_hz));
   const int64_t realtime_offset_ns = RealtimeNowNs() - MonotonicNowNs();  // start_ns is CLOCK_MONOTONIC
-  const auto hold_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  const int64_t hold_until_ns = MonotonicNowNs() + 10'000'000'000;
   TelemetryRecord rec;
   while (true) {
     const bool rt_done = stop.load() && !stats_.running.load();
-    if (!reader_matched) reader_matched = rt_done || state_writer_.MatchedReaders() > 0 || std::chrono::steady_clock::now() >= hold_until;
+    if (!reader_matched) reader_matched = rt_done || state_writer_.MatchedReaders() > 0 || MonotonicNowNs() >= hold_until_ns;
     bool took = false;
+    bool published = false;
     while (reader_matched && ring_.try_pop(rec)) {
       if (rec.fresh_cycle > 0) took = true;
       if (rec.safety != last_safety) {
@@ -134,18 +144,29 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
       ipc::BindSequence(s.r, rec.r, rec.n_r);
       ipc::BindSequence(s.u, rec.u, rec.n_u);
       ipc::CopyString(s.controller, names_.Name(rec.controller_slot));
-      // Its source timestamp is the RT thread's wake-up of that cycle, so that a reader sees the
-      // whole path's age (the ring, this thread, DDS); simulated time (lockstep) has no wall clock.
+      // Its source timestamp is when the RT thread pushed the record (the end of its cycle), so
+      // that a reader sees the path's age (the ring, this thread, DDS); simulated time (lockstep)
+      // has no wall clock.
       if (simulated_time) (void)state_writer_.Write(&s);
-      else (void)state_writer_.WriteAt(&s, start_ns + rec.t_ns + realtime_offset_ns);
+      else (void)state_writer_.WriteAt(&s, start_ns + rec.pushed_ns + realtime_offset_ns);
+      pacer.Published(start_ns + rec.pushed_ns);
+      published = true;
     }
     if (took) latest_.Set(rec);  // the batch's last record; fresh_cycle > 0 for all after the first fresh one
-    if (std::chrono::steady_clock::now() >= next_status) {
+    int64_t now_ns = MonotonicNowNs();
+    if (now_ns >= next_status_ns) {
       PublishStatus("running", start_ns);
-      next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
+      next_status_ns += status_period_ns;
+      now_ns = MonotonicNowNs();
     }
     if (rt_done) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (!paced || !reader_matched) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    } else if (!published && pacer.ShouldPoll(now_ns)) {
+      std::this_thread::yield();  // the due record is a few microseconds away
+    } else {
+      rt::SleepUntilNs(std::min(pacer.WakeAtNs(now_ns), std::max(next_status_ns, now_ns)));
+    }
   }
   PublishStatus("stopped", start_ns);
   if (ring_.dropped() > 0) log_.Report(Severity::kWarning, "telemetry", stats_.cycle.load(), fmt::format("telemetry ring dropped {} records", ring_.dropped()));

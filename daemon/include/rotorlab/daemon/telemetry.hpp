@@ -25,6 +25,7 @@ struct TelemetryRecord {
   uint64_t cycle = 0;
   uint64_t fresh_cycle = 0;  ///< the cycle of the last fresh sensor sample (0: none yet)
   int64_t t_ns = 0;  ///< wake-up time relative to the executive's start [ns]
+  int64_t pushed_ns = 0;  ///< when the RT thread pushed it, relative to the start [ns, CLOCK_MONOTONIC]
   uint8_t n_y = 0, n_r = 0, n_u = 0;
   Safety safety = Safety::kOk;
   uint8_t controller_slot = 0;  ///< which controller produced u (Executive's name table)
