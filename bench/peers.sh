@@ -30,8 +30,9 @@
 # measure how late each wake-up is against its absolute deadline; LinuxCNC's latencybins the change
 # of that lateness from one cycle to the next (its deadlines advance by exactly one period,
 # uspace Posix::wait), so the sum of its samples is the lateness up to a constant, which is taken
-# so that the smallest lateness is 0: an optimistic bound for LinuxCNC (by at most the true
-# minimum, which cyclictest shows: a few µs).
+# so that the smallest lateness is 0: LinuxCNC's lateness above its own minimum, which nothing it
+# records gives. The table shows cyclictest's above its minimum too (from its histogram), the row
+# to read LinuxCNC's against (docs/performance.md).
 #
 # Prints one JSON line per run, then the table: per load, the median over repeats of each
 # percentile, and the ratios rotorlabd / LinuxCNC and rotorlabd / cyclictest (median and range).
@@ -64,12 +65,12 @@ domain=49
 pids=()
 ns_rig=rl-bench-rig-$$ ns_lab=rl-bench-lab-$$
 source "$src/bench/stack.sh"
+source "$src/tests/support/veth_pair.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2> /dev/null || true; done
   pkill -x rtapi_app 2> /dev/null || true
-  ip netns del "$ns_rig" 2> /dev/null || true
-  ip netns del "$ns_lab" 2> /dev/null || true
+  veth_pair_down "$ns_rig" "$ns_lab"
   roudi_stop
   rm -rf "$work"
 }
@@ -89,20 +90,9 @@ grep -q '^timing = "sensor"' "$work/sensor.toml" || { echo "peers.sh: could not 
 grep -q "^priority = $prio" "$work/rig.toml" && grep -q "^cpu = $cpu" "$work/rig.toml" || { echo "peers.sh: could not set the rig's priority and CPU" >&2; exit 1; }
 # The veth pair for the remote telemetry path (10.78.0.1 the rig's side, .2 the monitor's), and each
 # side's Cyclone configuration: its interface, unicast discovery to the other side.
-ip netns add "$ns_rig" && ip netns add "$ns_lab" || { echo "peers.sh: cannot create network namespaces" >&2; exit 1; }
-ip link add "rlbr$$" type veth peer name "rlbl$$"
-ip link set "rlbr$$" netns "$ns_rig"
-ip link set "rlbl$$" netns "$ns_lab"
-ip -n "$ns_rig" addr add 10.78.0.1/24 dev "rlbr$$"
-ip -n "$ns_lab" addr add 10.78.0.2/24 dev "rlbl$$"
-for ns in "$ns_rig" "$ns_lab"; do ip -n "$ns" link set lo up; done
-ip -n "$ns_rig" link set "rlbr$$" up
-ip -n "$ns_lab" link set "rlbl$$" up
-veth_uri() {  # interface peer
-  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"$2\"/></Peers></Discovery></Domain></CycloneDDS>"
-}
-rig_uri=$(veth_uri "rlbr$$" 10.78.0.2)
-lab_uri=$(veth_uri "rlbl$$" 10.78.0.1)
+veth_pair_up "$ns_rig" "$ns_lab" "rlbr$$" "rlbl$$" 10.78.0 || { echo "peers.sh: cannot create network namespaces" >&2; exit 1; }
+rig_uri=$(veth_cyclone_uri "rlbr$$" 10.78.0.2)
+lab_uri=$(veth_cyclone_uri "rlbl$$" 10.78.0.1)
 sed -e 's/^loopback = true .*/loopback = false/' "$work/rig.toml" > "$work/veth.toml"
 # State at every cycle (1 kHz) on loopback, against ddsperf at 1 kHz: how much of the 100 Hz
 # figures is the machine waking idle CPUs (docs/performance.md).
@@ -283,7 +273,8 @@ for load in (0, 1):
         lc_wake, lc_pid, lc_thread = linuxcnc(p + ".linuxcnc.txt")
         rl = json.load(open(p + ".rotorlabd.json"))["timing"]
         run = {"load": "sim" if load == 0 else "sim + stress-ng --cpu 1", "run": r,
-               "cyclictest_us": ct, "linuxcnc_us": lc_wake, "rotorlabd_us": rl["wake_latency_us"],
+               "cyclictest_us": ct, "cyclictest_above_min_us": {k: ct[k] - ct["min"] for k in KEYS},
+               "linuxcnc_us": lc_wake, "rotorlabd_us": rl["wake_latency_us"],
                "linuxcnc_pid_functions_us": lc_pid, "linuxcnc_thread_us": lc_thread,
                "rotorlabd_controller_us": rl["controller_time_us"], "rotorlabd_cycle_us": rl["cycle_time_us"],
                "rotorlabd_overruns": rl["overruns"]}
@@ -308,7 +299,8 @@ for load in (0, 1):
     rs = runs[load]
     print(f"\nload: {rs[0]['load']}")
     print(f"{'':40} {'p50':>8} {'p99':>8} {'p99.9':>8} {'max':>9}")
-    for key, label in (("cyclictest_us", "wake: cyclictest"), ("linuxcnc_us", "wake: LinuxCNC (bound)"), ("rotorlabd_us", "wake: rotorlabd"),
+    for key, label in (("cyclictest_us", "wake: cyclictest"), ("cyclictest_above_min_us", "wake: cyclictest above its min"),
+                       ("linuxcnc_us", "wake: LinuxCNC above its min"), ("rotorlabd_us", "wake: rotorlabd"),
                        ("linuxcnc_pid_functions_us", "work: LinuxCNC 2 pid functions"), ("rotorlabd_controller_us", "work: rotorlabd controller"),
                        ("linuxcnc_thread_us", "work: LinuxCNC thread"), ("rotorlabd_cycle_us", "work: rotorlabd cycle"),
                        ("sensor_path_iceoryx_half_rtt_us", "sensor path: iceoryx half RTT"), ("sensor_path_rotorlabd_us", "sensor path: rotorlabd age")):

@@ -14,6 +14,7 @@ if_rig=rlr$tag
 if_lab=rll$tag
 domain=66
 work=$(mktemp -d /tmp/rotorlab-netns.XXXXXX)
+source "$(dirname "$0")/veth_pair.sh"
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
@@ -24,35 +25,19 @@ cleanup() {
     sleep 0.1
   done
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  ip netns del "$ns_rig" 2>/dev/null || true
-  ip netns del "$ns_lab" 2>/dev/null || true
+  veth_pair_down "$ns_rig" "$ns_lab"
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; for f in "$work"/*.err; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
 
 for tool in ip tshark; do command -v $tool >/dev/null || fail "$tool not installed (scripts/install-deps.sh)"; done
-ip netns add "$ns_rig" || fail "cannot create a network namespace (needs root / CAP_SYS_ADMIN)"
-ip netns add "$ns_lab"
-ip link add "$if_rig" type veth peer name "$if_lab"
-ip link set "$if_rig" netns "$ns_rig"
-ip link set "$if_lab" netns "$ns_lab"
-ip -n "$ns_rig" addr add 10.77.0.1/24 dev "$if_rig"
-ip -n "$ns_lab" addr add 10.77.0.2/24 dev "$if_lab"
-for ns in "$ns_rig" "$ns_lab"; do ip -n "$ns" link set lo up; done
-ip -n "$ns_rig" link set "$if_rig" up
-ip -n "$ns_lab" link set "$if_lab" up
-
-# Each side's Cyclone configuration: its veth, unicast discovery to the other side's address
-# (what a lab whose switches drop multicast does; docs/monitoring.md).
-cyclone() { # interface peer
-  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"$2\"/></Peers></Discovery></Domain></CycloneDDS>"
-}
+veth_pair_up "$ns_rig" "$ns_lab" "$if_rig" "$if_lab" 10.77.0 || fail "cannot create a network namespace (needs root / CAP_SYS_ADMIN)"
 rig=netns-$tag
 sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = $domain/" -e "s/loopback = true/loopback = false/" \
   "$src/config/trms-sim.toml" > "$work/rig.toml"
 grep -q "loopback = false" "$work/rig.toml" || fail "could not switch the deployment off loopback DDS"
 
-in_lab() { ip netns exec "$ns_lab" env CYCLONEDDS_URI="$(cyclone "$if_lab" 10.77.0.1)" "$@"; }
+in_lab() { ip netns exec "$ns_lab" env CYCLONEDDS_URI="$(veth_cyclone_uri "$if_lab" 10.77.0.1)" "$@"; }
 
 # The capture first, so that discovery is on it too.
 ip netns exec "$ns_lab" tshark -q -i "$if_lab" -f udp -w "$work/wire.pcapng" > "$work/tshark.out" 2> "$work/tshark.err" &
@@ -62,9 +47,9 @@ grep -q "Capturing on" "$work/tshark.err" || fail "tshark did not start capturin
 
 # Started directly (not through a shell function, which would fork a subshell): `ip netns exec`
 # execs the program, so $! is the program itself and the cleanup reaches it.
-ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(cyclone "$if_rig" 10.77.0.2)" "$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
+ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(veth_cyclone_uri "$if_rig" 10.77.0.2)" "$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
 pids+=($!)
-ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(cyclone "$if_rig" 10.77.0.2)" "$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
+ip netns exec "$ns_rig" env CYCLONEDDS_URI="$(veth_cyclone_uri "$if_rig" 10.77.0.2)" "$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
 pids+=($!)
 
 # The monitor knows only the domain and the rig name: everything else comes over the wire.
