@@ -45,7 +45,7 @@ foreach(mode Timer Lockstep)
   set_tests_properties(rt_safety_${mode} PROPERTIES FIXTURES_REQUIRED roudi LABELS "integration;rt_safety" TIMEOUT 120)
 endforeach()
 # Every other shipped controller under the same guard, in lockstep on its own deployment.
-foreach(controller PidC Lqg FlcT1 FlcIt2 LmnHinf QuadPid)
+foreach(controller PidC Lqg FlcT1 FlcIt2 LmnHinf QuadPid OpenLoop)
   add_test(NAME rt_safety_shipped_${controller} COMMAND rt_safety_tests --gtest_filter=RtSafetyShipped.${controller})
   set_tests_properties(rt_safety_shipped_${controller} PROPERTIES FIXTURES_REQUIRED roudi LABELS "integration;rt_safety" TIMEOUT 120)
 endforeach()
@@ -123,6 +123,12 @@ set_tests_properties(fault_load_tests PROPERTIES FIXTURES_REQUIRED roudi RUN_SER
 add_test(NAME fault_roudi_tests COMMAND fault_tests --gtest_filter=RoudiFault.*)
 set_tests_properties(fault_roudi_tests PROPERTIES DEPENDS roudi_stop RUN_SERIAL TRUE LABELS "integration;fault" TIMEOUT 300)
 # A monitor in one network namespace, the rig in another, RTPS on the veth between (issue 9).
+# Results that stay true (issue 21): the short scenarios against experiments/expected, and a moved
+# figure caught (docs/results.md).
+add_test(NAME unit_results_py COMMAND python3 ${CMAKE_SOURCE_DIR}/experiments/results_test.py)
+set_tests_properties(unit_results_py PROPERTIES LABELS unit)
+add_test(NAME integration_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/results_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_results PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
 add_test(NAME integration_netns_rtps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/netns_rtps.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 120)
 # The web ground station in headless Chromium: plots update, the operator's setpoint is followed.

@@ -1,6 +1,7 @@
 #include "rotorlab/config/scenario.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -99,6 +100,12 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
       throw ConfigError(s.path, f.line, "plant.scale." + f.key, "expected a factor > 0");
     }
   }
+  Section nominal = plant.Table("nominal");
+  for (const Setting& f : nominal.Settings()) {
+    const double* value = std::get_if<double>(&f.value);
+    if (value == nullptr || !std::isfinite(*value)) throw ConfigError(s.path, f.line, "plant.nominal." + f.key, "expected a number");
+  }
+  (void)plant.Table("options").Settings();  // any plant option (the plant judges them)
   plant.Finish();
   Section controller = top.Table("controller");
   Section params = controller.Table("params");
@@ -193,6 +200,17 @@ std::string ExperimentDeployment(const Scenario& s, std::span<const std::string_
       const double existing = NumberOr(scale.get(key.str()), 1.0);
       scale.insert_or_assign(key.str(), existing * NumberOr(&node, 1.0));
     }
+  }
+  // [plant.nominal] replaces the deployment's values (the plant checks names and ranges), so that
+  // a scenario can run what no factor reaches: 0, e.g. the quadrotor's ideal motors.
+  // [plant.options] replaces the deployment's plant options (model, inertia_mode, ...).
+  if (const toml::table* options = scenario["plant"]["options"].as_table()) {
+    toml::table& plant_table = SubTable(d, plant, file, plant);
+    for (const auto& [key, node] : *options) plant_table.insert_or_assign(key.str(), node);
+  }
+  if (const toml::table* values = scenario["plant"]["nominal"].as_table()) {
+    toml::table& nominal_table = SubTable(SubTable(d, plant, file, plant), "nominal", file, plant + ".nominal");
+    for (const auto& [key, node] : *values) nominal_table.insert_or_assign(key.str(), NumberOr(&node, 0.0));
   }
   if (const toml::table* overrides = scenario["controller"]["params"].as_table()) {
     toml::table& params = SubTable(SubTable(controllers, controller, file, "controllers." + controller), "params", file,

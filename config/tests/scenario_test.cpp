@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -103,7 +104,8 @@ TEST(Scenario, UnknownKeysAndBadValuesAreRefusedWithTheirLine) {
   EXPECT_EQ(ErrorOf(std::string(kHead) + "[noise]\nsigma = [0.1]\n").key(), "noise.sigma");
   EXPECT_EQ(ErrorOf(std::string(kHead) + "[noise]\nsigma = [-0.1, 0.1]\n").key(), "noise.sigma");
   EXPECT_EQ(ErrorOf(std::string(kHead) + "[plant.scale]\nk_v = 0\n").key(), "plant.scale.k_v");
-  EXPECT_EQ(ErrorOf(std::string(kHead) + "[plant.nominal]\nk_v = 1\n").key(), "plant.nominal");
+  EXPECT_EQ(ErrorOf(std::string(kHead) + "[plant.nominal]\nk_v = \"fast\"\n").key(), "plant.nominal.k_v");
+  EXPECT_EQ(ErrorOf(std::string(kHead) + "[plant.offset]\nk_v = 1\n").key(), "plant.offset");
   EXPECT_EQ(ErrorOf(std::string(kHead) + "[[swap]]\nt = 3\ncontroller = \"nope\"\n").key(), "swap.controller");
   EXPECT_EQ(ErrorOf(std::string(kHead) + "[[disturbance]]\nt = 3\nchannel = \"el_torque_nm\"\n").key(), "disturbance[0].value");
   EXPECT_EQ(ErrorOf("[experiment]\nduration_s = 3\n").key(), "experiment.config");
@@ -113,16 +115,45 @@ TEST(Scenario, UnknownKeysAndBadValuesAreRefusedWithTheirLine) {
   EXPECT_NE(std::string(e.what()).find("lqg"), std::string::npos) << e.what();
 }
 
-TEST(Scenario, ScaleFactorsMultiplyTheDeployments) {
+namespace {
+// The deployment a scenario derives from a base deployment (both as text) in a scratch directory.
+rotorlab::config::Deployment DerivedFrom(const std::string& base, const std::string& scenario) {
   char templ[] = "/tmp/rotorlab-scenario-XXXXXX";
   const std::string tmp = mkdtemp(templ);
-  std::ofstream(tmp + "/base.toml") << "[rig]\nname = \"b\"\ncontroller = \"pid\"\n[trms.scale]\nk_v = 2.0\n[controllers.pid]\nplugin = \"trms_pid\"\n";
-  const auto s = ParseScenario("[experiment]\nconfig = \"base.toml\"\nduration_s = 1\n[plant.scale]\nk_v = 1.5\nk_h = 0.5\n", tmp + "/s.toml");
-  const auto d = ParseDeployment(rotorlab::config::ExperimentDeployment(s, kTrmsOutputs, "x"), "derived.toml");
-  double k_v = 0, k_h = 0;
-  for (const auto& f : d.plant.scale) (f.key == "k_v" ? k_v : k_h) = std::get<double>(f.value);
-  EXPECT_DOUBLE_EQ(k_v, 3.0);
-  EXPECT_DOUBLE_EQ(k_h, 0.5);
+  std::ofstream(tmp + "/base.toml") << base;
+  const auto s = ParseScenario("[experiment]\nconfig = \"base.toml\"\nduration_s = 1\n" + scenario, tmp + "/s.toml");
+  auto d = ParseDeployment(rotorlab::config::ExperimentDeployment(s, kTrmsOutputs, "x"), "derived.toml");
   std::remove((tmp + "/base.toml").c_str());
   rmdir(tmp.c_str());
+  return d;
+}
+
+// The value of `key` among settings (NaN if absent).
+double ValueOf(const std::vector<rotorlab::Setting>& settings, const std::string& key) {
+  for (const auto& f : settings) {
+    if (f.key == key) return std::get<double>(f.value);
+  }
+  return std::nan("");
+}
+}  // namespace
+
+TEST(Scenario, NominalValuesReplaceTheDeployments) {
+  const auto d = DerivedFrom("[rig]\nname = \"b\"\ncontroller = \"pid\"\n[trms.nominal]\nk_v = 0.01\nk_h = 0.005\n[controllers.pid]\nplugin = \"trms_pid\"\n",
+                             "[plant.nominal]\nk_v = 0\n");
+  EXPECT_DOUBLE_EQ(ValueOf(d.plant.nominal, "k_v"), 0.0);    // replaced, even by what no factor reaches
+  EXPECT_DOUBLE_EQ(ValueOf(d.plant.nominal, "k_h"), 0.005);  // kept
+}
+
+TEST(Scenario, OptionsReplaceTheDeployments) {
+  const auto d = DerivedFrom("[rig]\nname = \"b\"\ncontroller = \"pid\"\n[trms]\nmodel = \"TB\"\n[controllers.pid]\nplugin = \"trms_pid\"\n",
+                             "[plant.options]\nmodel = \"TA\"\n");
+  ASSERT_EQ(d.plant.options.size(), 1U);
+  EXPECT_EQ(std::get<std::string>(d.plant.options[0].value), "TA");
+}
+
+TEST(Scenario, ScaleFactorsMultiplyTheDeployments) {
+  const auto d = DerivedFrom("[rig]\nname = \"b\"\ncontroller = \"pid\"\n[trms.scale]\nk_v = 2.0\n[controllers.pid]\nplugin = \"trms_pid\"\n",
+                             "[plant.scale]\nk_v = 1.5\nk_h = 0.5\n");
+  EXPECT_DOUBLE_EQ(ValueOf(d.plant.scale, "k_v"), 3.0);
+  EXPECT_DOUBLE_EQ(ValueOf(d.plant.scale, "k_h"), 0.5);
 }

@@ -51,6 +51,7 @@ std::unique_ptr<plants::Plant> MakeLqgModel(const LqgConfig& c) {
   if (c.model == TrmsModel::kTA) {
     ta::TaParams p;
     p.input_limit_v = c.input_limit;
+    p.k_c = c.ta_k_c;
     return std::make_unique<ta::TrmsTA>(p);
   }
   tb::TbParams p;

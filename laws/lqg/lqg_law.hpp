@@ -39,6 +39,7 @@ struct LqgConfig {
   std::vector<double> q_integral{10.0, 10.0};  ///< Q of the integrator states
   bool printed_main_polynomial = false;   ///< T-B: trim and model with the thesis' printed ω_m
   double input_limit = 1.0;               ///< the rig's |u| limit
+  double ta_k_c = -0.2;                   ///< T-A: the tail's reaction coefficient k_c (as the plant's [trms.nominal] k_c)
 };
 
 /// What was synthesized; `rotorlab design` prints it.

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "rotorlab/plants/ce150.hpp"
+#include "rotorlab/plants/linearized_plant.hpp"
 #include "rotorlab/plants/plant_settings.hpp"
 #include "rotorlab/plants/quadrotor.hpp"
 #include "rotorlab/plants/trms.hpp"
@@ -72,11 +73,16 @@ BuiltPlant BuildCe150(const PlantSettings& s) {
     p.el_speed_max_radps = ce150::kReciprocalElSpeedMaxRadps;
     p.az_speed_max_radps = ce150::kReciprocalAzSpeedMaxRadps;
   }
+  // The thesis simulated Ch. 4 on eq. 2.16, the model linearized at an operating point, unsaturated.
+  const bool linearized = options.String("model", "nonlinear", {"nonlinear", "linearized"}) == "linearized";
+  const double linearize_at = options.Number("linearize_at", 0.0, 0.0, kPi);
   ReadStops(options, p);
   options.Finish();
   const auto refs = ce150::ParameterRefs(p);
   ApplyParameterSettings(s, refs);
-  return {std::make_unique<ce150::Ce150>(p), Values(refs)};
+  auto plant = std::make_unique<ce150::Ce150>(p);
+  if (linearized) return {std::make_unique<LinearizedPlant>(std::move(plant), linearize_at), Values(refs)};
+  return {std::move(plant), Values(refs)};
 }
 
 BuiltPlant BuildQuadrotor(const PlantSettings& s) {

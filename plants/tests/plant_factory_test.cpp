@@ -91,3 +91,32 @@ TEST(PlantFactory, BadSettingsNameTheKeyAndLine) {
   expect_error("ce150", {"ce150", {{"gyro_sign", 0.5, 2}}, {}, {}}, "gyro_sign", 2, "+1");
   expect_error("quadrotor", {"quadrotor", {}, {{"motor_tau", -0.1, 3}}, {}}, "nominal.motor_tau", 3, ">= 0");
 }
+
+// Thesis eq. 2.16: the CE-150 linearized at its trim, unsaturated and without stops.
+TEST(PlantFactory, TheCe150LinearizedAtATrimIsItsJacobianThere) {
+  const PlantSettings linear{"ce150", {{"model", std::string("linearized"), 3}, {"linearize_at", 0.5, 4}}, {}, {}};
+  const auto built = rotorlab::plants::BuildPlant("ce150", linear);
+  const auto& plant = *built.plant;
+  const auto nonlinear = MakePlant("ce150");
+  EXPECT_NE(plant.description().find("linearized"), std::string::npos);
+  EXPECT_TRUE(plant.stops().empty());
+  EXPECT_EQ(plant.input_max(0), 1e3);
+  std::array<double, 8> x{}, f_lin{}, f_nl{};
+  std::array<double, 2> u{};
+  ASSERT_TRUE(nonlinear->Trim(0.5, x, u).ok());
+  plant.Derivative(x, u, f_lin);
+  for (double v : f_lin) EXPECT_NEAR(v, 0.0, 1e-9);  // the trim is its equilibrium
+  // Near the trim the two agree to first order (the nonlinear model's own Jacobian convention:
+  // no Coulomb terms).
+  std::array<double, 2> du{u[0] + 1e-4, u[1] - 1e-4};
+  plant.Evaluate(x, du, {}, f_lin, rotorlab::plants::kSimulation);
+  nonlinear->Evaluate(x, du, {}, f_nl, rotorlab::plants::kJacobian);
+  for (size_t i = 0; i < 8; ++i) EXPECT_NEAR(f_lin[i], f_nl[i], 1e-7) << i;
+  // Far from it nothing saturates: twice the step, twice the derivative.
+  std::array<double, 2> big{u[0] + 1.5, u[1]}, bigger{u[0] + 3.0, u[1]};
+  std::array<double, 8> f_big{}, f_bigger{};
+  plant.Derivative(x, big, f_big);
+  plant.Derivative(x, bigger, f_bigger);
+  for (size_t i = 0; i < 8; ++i) EXPECT_NEAR(f_bigger[i], 2 * f_big[i], 1e-9 * (1 + std::abs(f_big[i]))) << i;
+  EXPECT_THROW(rotorlab::plants::BuildPlant("ce150", PlantSettings{"ce150", {{"model", std::string("linear"), 3}}, {}, {}}), SettingError);
+}

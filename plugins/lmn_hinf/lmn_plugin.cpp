@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "lmn_law.hpp"
+#include "rotorlab/common/json.hpp"
+#include "rotorlab/control/validity.hpp"
 #include "rotorlab/two_axis_controller.hpp"
 
 namespace {
@@ -34,7 +36,27 @@ class LmnPlugin final : public rotorlab::plugin::TwoAxisController<LmnLaw, LmnCo
  public:
   using TwoAxisController::TwoAxisController;
 
-  std::string Describe(const std::string& what) const override { return what == "design" ? law_->design().Json() : ""; }
+  // "design": every local model's synthesis; "validity": the validity functions Φ_i(ψ) sampled over
+  // the elevation, as the law blends with them (docs/cli.md, `rotorlab design --report validity`).
+  std::string Describe(const std::string& what) const override {
+    if (what == "design") return law_->design().Json();
+    if (what != "validity") return "";
+    const std::vector<double>& points = law_->config().operating_points;
+    std::vector<double> elevation;
+    std::vector<std::vector<double>> phi(points.size());
+    std::vector<double> at(points.size());
+    for (int k = 0; k <= 200; ++k) {
+      const double psi = -0.5 + 2.5 * k / 200.0;  // [-0.5, 2.0] rad: hanging to beyond the last point
+      elevation.push_back(psi);
+      rotorlab::control::TrapezoidalValidity(points, psi, at);
+      for (size_t i = 0; i < points.size(); ++i) phi[i].push_back(at[i]);
+    }
+    rotorlab::json::Writer w;
+    w.BeginObject().Key("validity").BeginObject().Key("operating_points").Numbers(points).Key("elevation_rad").Numbers(elevation).Key("phi").BeginArray();
+    for (const auto& row : phi) w.Numbers(row);
+    w.EndArray().EndObject().EndObject();
+    return w.str();
+  }
 
  private:
   LmnConfig ReadConfig(ParamSet& p) const override {

@@ -24,6 +24,7 @@ constexpr rl_param_schema kSchema[] = {
     {"w", RL_PARAM_NUMBERS, "", 0, 1e9, 1, nullptr, nullptr, "diag(W), process noise on every state"},
     {"n", RL_PARAM_NUMBERS, "", 1e-9, 1e9, 1, nullptr, nullptr, "diag(N), measurement noise on [az, el]"},
     {"q_integral", RL_PARAM_NUMBERS, "", 0, 1e9, 10, nullptr, nullptr, "diag(Q) of the two integrators"},
+    {"k_c", RL_PARAM_NUMBER, "", -10, 10, -0.2, nullptr, nullptr, "T-A: the tail's reaction coefficient the design model has (match [trms.nominal] k_c)"},
     {"printed_main_polynomial", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "T-B: the thesis' printed omega_m"},
 };
 
@@ -51,6 +52,7 @@ class LqgPlugin final : public rotorlab::plugin::TwoAxisController<LqgLaw, LqgCo
     c.n = p.Numbers("n", {1.0, 1.0}, 2);
     c.q_integral = p.Numbers("q_integral", {10.0, 10.0}, 2);
     c.printed_main_polynomial = p.Bool("printed_main_polynomial");
+    c.ta_k_c = p.Number("k_c");
     c.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
     return c;  // LqgLaw's constructor synthesizes; a failed synthesis throws and is reported
   }

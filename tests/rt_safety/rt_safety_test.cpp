@@ -294,6 +294,7 @@ TEST(RtSafetyShipped, FlcT1) { ExpectRtSafe(RunGuarded("trms-t1.toml", "flc-t1",
 TEST(RtSafetyShipped, FlcIt2) { ExpectRtSafe(RunGuarded("trms-it2.toml", "flc-it2", 47, Shipped("flc_it2"))); }
 TEST(RtSafetyShipped, LmnHinf) { ExpectRtSafe(RunGuarded("ce150-lmn.toml", "lmn-hinf", 47, Shipped("lmn_hinf"))); }
 TEST(RtSafetyShipped, QuadPid) { ExpectRtSafe(RunGuarded("quad-pid.toml", "quad-pid", 47, Shipped("pid"))); }  // the quad_pid plugin
+TEST(RtSafetyShipped, OpenLoop) { ExpectRtSafe(RunGuarded("trms-sim.toml", "open-loop", 47, Shipped("open_loop"))); }
 
 // The positive control on the stack: the bad_rt test plugin, active on the RT thread, does each
 // forbidden thing every update, and every counter and the system-call trace see it. If the guard
