@@ -3,12 +3,13 @@
 #   make test   installs the dependencies, builds, runs the whole test suite with ctest
 #   make bench  the benchmarks (bench/), each a ratio against a reference from the same run
 #   make experiments  the thesis' experiments (experiments/), with metrics and plots
+#   make results  the experiments rerun against their committed expectations (ONLY=name,name)
 #   make release-builds  a user's plain Release build with GCC 12 and clang 19, and the same warning-free
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test bench experiments fuzz release-builds clean
+.PHONY: all deps build demo test bench experiments results fuzz release-builds clean
 
 all: build
 
@@ -50,6 +51,13 @@ fuzz: deps
 # plots in $(BUILD)/experiments/NAME (docs/experiments.md, docs/results.md).
 experiments: build
 	experiments/run_all.sh $(BUILD) $(BUILD)/experiments
+
+# Every scenario with an expectation (experiments/expected/NAME.json) rerun and its figures compared
+# (docs/results.md "How the figures are kept"); ONLY=name,name for some. Fails listing every figure
+# out of its tolerance. `experiments/results.py update` rewrites the expectations.
+ONLY ?=
+results: build
+	experiments/results.py check --build $(BUILD) --out $(BUILD)/results $(if $(ONLY),--only $(ONLY))
 
 # Release (-O3) with GCC 12 and clang 19, plain and with warnings as errors (scripts/release-builds.sh).
 release-builds: deps
