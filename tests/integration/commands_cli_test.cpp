@@ -46,7 +46,7 @@ TEST(CommandsCli, EveryVerbAppliesOrSaysWhyNot) {
   EXPECT_NE(swapped.out.find("\"result\":0,\"message\":\"'pid_c' active (was 'pid')\",\"effective_cycle\":"), std::string::npos) << swapped.out;
   const auto unknown = cli({"swap", "nope"});
   EXPECT_EQ(unknown.rc, 4);
-  EXPECT_NE(unknown.err.find("no controller 'nope' in the deployment (configured: lqg, pid, pid_b, pid_c)"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("no controller 'nope' in the deployment (configured: lqg, open_loop, pid, pid_b, pid_c)"), std::string::npos) << unknown.err;
   const auto again = cli({"swap", "pid_c"});
   EXPECT_EQ(again.rc, 4);
   EXPECT_NE(again.err.find("already active"), std::string::npos) << again.err;
