@@ -109,26 +109,27 @@ def decay_tau(t, y):
     return (swings[-1][0] - swings[0][0]) / math.log(swings[0][1] / swings[-1][1])
 
 
-# Derived figures: computed from data.csv over [from_s, to_s] of one column.
-DERIVED_KINDS = {
-    "min": lambda t, y: min(y),
-    "max": lambda t, y: max(y),
-    "t_of_min": lambda t, y: t[y.index(min(y))],
-    "t_of_max": lambda t, y: t[y.index(max(y))],
-    "mean": lambda t, y: statistics.fmean(y),
-    "std": lambda t, y: statistics.pstdev(y),
-    "range": lambda t, y: max(y) - min(y),
-    "period": mean_period,
-    "variation": lambda t, y: sum(abs(y[i] - y[i - 1]) for i in range(1, len(y))),
-    "decay_tau": decay_tau,
-    "t_first_below": None,  # with "value": the first time the column is below it
-    "t_first_above": None,  # ... above it
-}
-
-
 def first_time(t, y, test):
     """The first time the test holds (the window's end + 1 s if never: "not within the window")."""
     return next((ti for ti, yi in zip(t, y) if test(yi)), t[-1] + 1.0)
+
+
+# Derived figures: each kind computed from one column's window (t, y) and its spec d (data.csv over
+# [from_s, to_s]; the level kinds read d["value"]).
+DERIVED_KINDS = {
+    "min": lambda t, y, d: min(y),
+    "max": lambda t, y, d: max(y),
+    "t_of_min": lambda t, y, d: t[y.index(min(y))],
+    "t_of_max": lambda t, y, d: t[y.index(max(y))],
+    "mean": lambda t, y, d: statistics.fmean(y),
+    "std": lambda t, y, d: statistics.pstdev(y),
+    "range": lambda t, y, d: max(y) - min(y),
+    "period": lambda t, y, d: mean_period(t, y),
+    "variation": lambda t, y, d: sum(abs(y[i] - y[i - 1]) for i in range(1, len(y))),
+    "decay_tau": lambda t, y, d: decay_tau(t, y),
+    "t_first_below": lambda t, y, d: first_time(t, y, lambda v: v < float(d["value"])),
+    "t_first_above": lambda t, y, d: first_time(t, y, lambda v: v > float(d["value"])),
+}
 
 
 def derived_figures(spec, data_csv):
@@ -141,11 +142,7 @@ def derived_figures(spec, data_csv):
         if kind not in DERIVED_KINDS:
             raise SystemExit(f"results.py: derived {name!r}: kind {kind!r} is not one of {', '.join(DERIVED_KINDS)}")
         t, y = window(columns, d["column"], float(d.get("from_s", 0.0)), float(d.get("to_s", math.inf)))
-        if kind in ("t_first_below", "t_first_above"):
-            level = float(d["value"])
-            out[f"derived.{name}"] = first_time(t, y, (lambda v: v < level) if kind == "t_first_below" else (lambda v: v > level))
-        else:
-            out[f"derived.{name}"] = DERIVED_KINDS[kind](t, y)
+        out[f"derived.{name}"] = DERIVED_KINDS[kind](t, y, d)
     return out
 
 
@@ -259,18 +256,20 @@ def render_marks(text):
     """(the page with every marked number rewritten, [(old, new, expression)] that changed, [errors])."""
     cache, changed, errors = {}, [], []
 
-    def f(name, path):
+    def figures(name):
         if name not in cache:
             if not os.path.exists(os.path.join(EXPECTED, name + ".json")):
                 raise KeyError(f"no expectation {name}")
             cache[name] = load_expectation(name)["figures"]
-        if path not in cache[name]:
+        return cache[name]
+
+    def f(name, path):
+        if path not in figures(name):
             raise KeyError(f"{name} has no figure {path}")
-        return cache[name][path]["value"]
+        return figures(name)[path]["value"]
 
     def matching(name, pattern):
-        f(name, next(iter(cache[name])) if name in cache and cache[name] else "cycles")  # loads it, or says why not
-        values = [v["value"] for path, v in cache[name].items() if fnmatch.fnmatchcase(path, pattern)]
+        values = [v["value"] for path, v in figures(name).items() if fnmatch.fnmatchcase(path, pattern)]
         if not values:
             raise KeyError(f"{name} has no figure matching {pattern}")
         return values
