@@ -62,16 +62,24 @@ sleep 0.5
 kill -INT "${pids[0]}"; wait "${pids[0]}" 2>/dev/null || true
 
 # RTPS's heuristic dissector first: by port alone, some of a domain's unicast ports belong to other
-# protocols in Wireshark's table (seen: 132 of 175 packets decoded as PROFINET IO).
-rtps_packets=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y rtps 2>/dev/null | wc -l)
-all_packets=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE 2>/dev/null | wc -l)
+# protocols in Wireshark's table (seen: 132 of 175 packets decoded as PROFINET IO). Two passes, so
+# that IP fragments know the frame their datagram is reassembled in: Cyclone packs submessages into
+# datagrams of up to 14 720 bytes (its MaxMessageSize) and leaves their fragmentation to IP, so a
+# discovery burst larger than the veth's 1500-byte MTU arrives as two or more frames (seen: 1 in ~8
+# runs). What must decode as RTPS is every UDP datagram; every other frame must be a fragment of one.
+shark() { tshark -2 -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y "$1" 2>/dev/null | wc -l; }
+datagrams=$(shark udp)
+rtps_datagrams=$(shark rtps)
+fragments=$(shark '!udp && ip.reassembled_in')
+stray=$(shark '!udp && !ip.reassembled_in')
 # SEDP (the built-in publications writer, 0x3c2) announcing the daemon's State writer, and DATA of
 # user writers from the rig's address, which tshark attributes to their topics from that discovery.
-announced=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId == 0x000003c2 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
-state_data=$(tshark -r "$work/wire.pcapng" -o udp.try_heuristic_first:TRUE -Y 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId.entityKind == 0x02 && rtps.param.topicName == "rotorlab_State"' 2>/dev/null | wc -l)
+announced=$(shark 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId == 0x000003c2 && rtps.param.topicName == "rotorlab_State"')
+state_data=$(shark 'ip.src == 10.77.0.1 && rtps.sm.wrEntityId.entityKind == 0x02 && rtps.param.topicName == "rotorlab_State"')
 echo "[ figure ] monitor in $ns_lab received $received State samples from rotorlabd in $ns_rig"
-echo "[ figure ] captured $all_packets UDP packets on $if_lab, $rtps_packets decoded as RTPS; $announced SEDP announcements of rotorlab_State; $state_data DATA packets of rotorlab_State from the rig"
-[ "$all_packets" -gt 0 ] && [ "$rtps_packets" -eq "$all_packets" ] || fail "not every UDP packet on the veth decodes as RTPS"
+echo "[ figure ] captured $datagrams UDP datagrams on $if_lab (and $fragments more IP fragments of them), $rtps_datagrams decoded as RTPS; $announced SEDP announcements of rotorlab_State; $state_data DATA packets of rotorlab_State from the rig"
+[ "$datagrams" -gt 0 ] && [ "$rtps_datagrams" -eq "$datagrams" ] || fail "not every UDP datagram on the veth decodes as RTPS"
+[ "$stray" -eq 0 ] || fail "$stray frames on the veth are neither UDP nor a fragment of a reassembled UDP datagram"
 [ "$announced" -gt 0 ] || fail "no SEDP announcement of rotorlab_State"
 [ "$state_data" -ge "$received" ] || fail "fewer rotorlab_State DATA packets on the wire than State samples received"
 # The rig stops cleanly when asked: nothing is left running in the namespace.
