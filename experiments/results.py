@@ -23,11 +23,15 @@ comments do not show when the page is rendered.
 An expectation is experiments/expected/NAME.json, for experiments/NAME.toml:
 
   {"scenario": "NAME",
-   "derived": {"el_dip_rad": {"kind": "min", "column": "y_true_el", "from_s": 0, "to_s": 5}},
+   "derived": {"el_dip_rad": {"kind": "min", "column": "y_true_el", "from_s": 0, "to_s": 5},
+               "t_envelope_s": {"kind": "t_first_below", "column": "y_true_el", "value_from": "envelope.el.min"}},
    "figures": {"axes.el.settling_s": {"value": 13.1, "tolerance": 0.1, "why": "..."}, ...}}
 
 Figures are the scenario's metrics.json (docs/experiments.md) flattened to dotted paths, and the
-`derived` figures computed here from its data.csv (DERIVED_KINDS). Each figure's tolerance and its
+`derived` figures computed here from its data.csv (DERIVED_KINDS; a level kind's "value" may be
+"value_from", a path in metrics.json such as "envelope.el.min"). An expectation with a "design"
+({"config", "controller", "select": [globs]}) instead of a scenario keeps the numbers of
+`rotorlab design CONFIG --controller NAME --json` that match the globs. Each figure's tolerance and its
 reason come from its kind (tolerance_for) when it is first written; an edited tolerance is kept.
 Needs `rotorlab experiment` (BUILD/bin/rotorlab) and an iox-roudi, or starts one per run.
 """
@@ -48,7 +52,7 @@ EXPECTED = os.path.join(HERE, "expected")  # --expected moves it
 
 # metrics.json keys that are inputs of the run or bookkeeping, not results.
 NOT_FIGURES = {"scenario", "title", "duration_s", "wall_s", "t_s", "until_s", "reference", "steady_from_s",
-               "input", "channel", "value", "cycle"}
+               "input", "channel", "value", "cycle", "envelope"}
 
 
 def flatten(node, prefix=""):
@@ -115,7 +119,8 @@ def first_time(t, y, test):
 
 
 # Derived figures: each kind computed from one column's window (t, y) and its spec d (data.csv over
-# [from_s, to_s]; the level kinds read d["value"]).
+# [from_s, to_s]; the level kinds read d["value"], or d["value_from"], a path in the run's
+# metrics.json such as "envelope.el.min": the envelope in effect, not a copy of its bound).
 DERIVED_KINDS = {
     "min": lambda t, y, d: min(y),
     "max": lambda t, y, d: max(y),
@@ -132,7 +137,21 @@ DERIVED_KINDS = {
 }
 
 
-def derived_figures(spec, data_csv):
+LEVEL_KINDS = ("t_first_below", "t_first_above")
+
+
+def metrics_value(metrics, path):
+    node = metrics
+    for key in path.split("."):
+        if not isinstance(node, dict) or node.get(key) is None:
+            raise SystemExit(f"results.py: metrics.json has no number at {path!r}")
+        node = node[key]
+    if not isinstance(node, (int, float)):
+        raise SystemExit(f"results.py: metrics.json's {path!r} is not a number")
+    return float(node)
+
+
+def derived_figures(spec, data_csv, metrics):
     if not spec:
         return {}
     columns = read_columns(data_csv)
@@ -141,6 +160,8 @@ def derived_figures(spec, data_csv):
         kind = d.get("kind")
         if kind not in DERIVED_KINDS:
             raise SystemExit(f"results.py: derived {name!r}: kind {kind!r} is not one of {', '.join(DERIVED_KINDS)}")
+        if "value_from" in d:
+            d = dict(d, value=metrics_value(metrics, d["value_from"]))
         t, y = window(columns, d["column"], float(d.get("from_s", 0.0)), float(d.get("to_s", math.inf)))
         out[f"derived.{name}"] = DERIVED_KINDS[kind](t, y, d)
     return out
@@ -153,6 +174,10 @@ def tolerance_for(path, value, period_s, kind=None):
     v = abs(value) if isinstance(value, (int, float)) else 0.0
     if isinstance(value, str):
         return 0, "a name: exact"
+    if kind == "design" and "settling" in path:
+        return max(0.2, 0.01 * v), "a settling time of the design's linear step response (0.1 s grid): two samples or 1 %, whichever is larger"
+    if kind == "design":
+        return max(1e-9, 1e-3 * v), "a synthesis' number (γ by bisection to about 1e-4, Hamiltonian and norm solvers): 0.1 %"
     if key in ("cycles", "lost_samples"):
         return 0, "a count of cycles: exact (lockstep runs every cycle)"
     if key in ("rise_s", "settling_s", "t_s") or kind in ("t_of_min", "t_of_max", "period", "t_first_below", "t_first_above"):
@@ -188,13 +213,30 @@ def run_scenario(build, out, name):
     return name, target, None
 
 
+def is_design(expectation):
+    return "design" in expectation
+
+
+def run_design(build, name, expectation):
+    """A design expectation's figures: `rotorlab design CONFIG --controller NAME --json`, flattened,
+    the paths that match its "select" globs (the synthesis' numbers, not its matrices)."""
+    spec = expectation["design"]
+    config = os.path.normpath(os.path.join(HERE, spec["config"]))
+    proc = subprocess.run([os.path.join(build, "bin", "rotorlab"), "design", config, "--controller", spec["controller"], "--json"],
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if proc.returncode != 0:
+        return None, f"rotorlab design exited {proc.returncode}: {proc.stderr.strip()[-400:]}"
+    flat = flatten(json.loads(proc.stdout))
+    return {p: v for p, v in flat.items() if any(fnmatch.fnmatchcase(p, g) for g in spec["select"])}, None
+
+
 def figures_of(target, expectation):
     metrics = json.load(open(os.path.join(target, "metrics.json")))
     kept = {k: v for k, v in metrics.items() if k not in NOT_FIGURES}
     if len(kept.get("steps", [])) <= 1:
         kept.pop("steps", None)  # the one step is `axes`
     figures = flatten(kept)
-    figures.update(derived_figures(expectation.get("derived"), os.path.join(target, "data.csv")))
+    figures.update(derived_figures(expectation.get("derived"), os.path.join(target, "data.csv"), metrics))
     return metrics, figures
 
 
@@ -239,13 +281,19 @@ def fmt(v):
 def names_from(args):
     if args.only:
         names = [n.strip() for n in args.only.split(",") if n.strip()]
-        unknown = [n for n in names if not os.path.exists(os.path.join(HERE, n + ".toml"))]
+        unknown = [n for n in names if not os.path.exists(os.path.join(HERE, n + ".toml")) and n not in designs()]
         if unknown:
             raise SystemExit(f"results.py: no scenario {', '.join(unknown)} in experiments/")
         return names
     if args.command == "update":
-        return sorted(f[:-5] for f in os.listdir(HERE) if f.endswith(".toml"))
+        return sorted(f[:-5] for f in os.listdir(HERE) if f.endswith(".toml")) + designs()
     return sorted(f[:-5] for f in os.listdir(EXPECTED) if f.endswith(".json"))
+
+
+def designs():
+    """The design expectations (a "design" entry instead of a scenario): their names."""
+    names = sorted(f[:-5] for f in os.listdir(EXPECTED) if f.endswith(".json")) if os.path.isdir(EXPECTED) else []
+    return [n for n in names if is_design(load_expectation(n))]
 
 
 DOC = os.path.join(HERE, "..", "docs", "results.md")
@@ -319,10 +367,16 @@ def audit():
     scenarios = sorted(f[:-5] for f in os.listdir(HERE) if f.endswith(".toml"))
     expected = sorted(f[:-5] for f in os.listdir(EXPECTED) if f.endswith(".json")) if os.path.isdir(EXPECTED) else []
     problems += [f"{n}: no expectation (results.py update --only {n})" for n in scenarios if n not in expected]
-    problems += [f"{n}: an expectation without a scenario" for n in expected if n not in scenarios]
+    problems += [f"{n}: an expectation without a scenario" for n in expected if n not in scenarios and not is_design(load_expectation(n))]
     for n in expected:
         e = load_expectation(n)
-        if e.get("scenario") != n:
+        if is_design(e):
+            d = e["design"]
+            if not (isinstance(d.get("config"), str) and isinstance(d.get("controller"), str) and d.get("select")):
+                problems.append(f"{n}: a design needs a config, a controller and select globs")
+            elif not os.path.exists(os.path.normpath(os.path.join(HERE, d["config"]))):
+                problems.append(f"{n}: no deployment {d['config']}")
+        elif e.get("scenario") != n:
             problems.append(f"{n}: its \"scenario\" is {e.get('scenario')!r}")
         if not e.get("figures"):
             problems.append(f"{n}: no figures")
@@ -336,6 +390,8 @@ def audit():
         for name, d in e.get("derived", {}).items():
             if d.get("kind") not in DERIVED_KINDS or "column" not in d:
                 problems.append(f"{n} derived {name}: needs a kind ({', '.join(DERIVED_KINDS)}) and a column")
+            elif d["kind"] in LEVEL_KINDS and ("value" in d) == ("value_from" in d):
+                problems.append(f"{n} derived {name}: a level kind needs a value or a value_from (a metrics.json path), one of them")
             elif f"derived.{name}" not in e.get("figures", {}):
                 problems.append(f"{n} derived {name}: not in its figures (results.py update --only {n})")
     for p in problems:
@@ -376,17 +432,23 @@ def main():
     os.makedirs(out, exist_ok=True)
     failures, broken = [], []
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        runs = pool.map(lambda n: run_scenario(build, out, n), names)
-        for done, (name, target, error) in enumerate(runs, 1):
+        def run(name):
+            expectation = load_expectation(name)
+            if is_design(expectation):
+                got, error = run_design(build, name, expectation)
+                return name, expectation, None, got, error
+            name, target, error = run_scenario(build, out, name)
+            metrics, got = figures_of(target, expectation) if not error else (None, None)
+            return name, expectation, metrics, got, error
+
+        for done, (name, expectation, metrics, got, error) in enumerate(pool.map(run, names), 1):
             print(f"[{done}/{len(names)}] {name}", file=sys.stderr, flush=True)
             if error:
                 broken.append((name, error))
                 print(f"{name}: FAILED TO RUN: {error}")
                 continue
-            expectation = load_expectation(name)
-            metrics, got = figures_of(target, expectation)
             if args.command == "update":
-                period = period_of(metrics)
+                period = period_of(metrics) if metrics else 0.0
                 old = expectation.get("figures", {})
                 figures = {}
                 for path, value in got.items():
@@ -396,6 +458,7 @@ def main():
                         figures[path] = dict(old[path], value=value)
                     else:
                         kind = expectation.get("derived", {}).get(path[len("derived."):], {}).get("kind") if path.startswith("derived.") else None
+                        kind = "design" if is_design(expectation) else kind
                         tol, why = tolerance_for(path, value, period, kind)
                         figures[path] = {"value": value, "tolerance": tol, "why": why}
                 expectation["figures"] = figures

@@ -32,6 +32,23 @@ class Derived(unittest.TestCase):
             results.window(columns, "y_true_el", 5, 6)
 
 
+class Levels(unittest.TestCase):
+    def test_a_level_from_the_runs_metrics(self):
+        import tempfile
+        with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as f:
+            f.write("t_s,y_true_el\n" + "".join(f"{i * 0.01:.2f},{-0.1 * i}\n" for i in range(30)))
+        metrics = {"envelope": {"el": {"min": -1.44226, "max": 0.87}, "az": {"min": None, "max": None}}}
+        spec = {"out_s": {"kind": "t_first_below", "column": "y_true_el", "value_from": "envelope.el.min"}}
+        self.assertAlmostEqual(results.derived_figures(spec, f.name, metrics)["derived.out_s"], 0.15)
+        with self.assertRaises(SystemExit):  # an unbounded side is no level
+            results.derived_figures({"x": dict(spec["out_s"], value_from="envelope.az.min")}, f.name, metrics)
+        os.unlink(f.name)
+
+    def test_design_tolerances(self):
+        self.assertAlmostEqual(results.tolerance_for("local_models.0.gamma_opt", 2.0, 0, "design")[0], 0.002)
+        self.assertEqual(results.tolerance_for("local_models.0.step_settling_s.0", 18.8, 0, "design")[0], 0.2)
+
+
 class Figures(unittest.TestCase):
     def test_flatten_keeps_results_and_drops_inputs(self):
         m = {"axes": {"el": {"rise_s": 1.5, "input": "main"}}, "disturbances": [{"t_s": 27, "value": 0.02, "peak_error": {"roll": 0.1}}],

@@ -21,7 +21,7 @@ python3 "$results" doc --check || fail "docs/results.md says what the expectatio
 # A scenario's number that comes from a fit: the fit reruns and must give it.
 python3 "$src/experiments/ta_tail_kc.py" --build "$build" --check "$src/experiments/fig3_1_lqg_ta_kc.toml" || fail "fig3_1_lqg_ta_kc's k_c is not ta_tail_kc.py's fit"
 
-subset=fig3_1_lqg,fig3_1_lqg_ta,fig5_3_t1,fig5_3_it2,fig6_5_quad,fig6_7_quad,calm_trms_pid,calm_quad_pid,fig4_7_lmn
+subset=fig3_1_lqg,fig3_1_lqg_ta,fig3_1_lqg_literal,fig5_3_t1,fig5_3_it2,fig6_5_quad,fig6_7_quad,calm_trms_pid,calm_trms_pid_pre18,calm_quad_pid,fig4_7_lmn,design_ce150_lmn
 python3 "$results" check --build "$build" --out "$work/runs" --only "$subset" > "$work/check.out" || { cat "$work/check.out"; fail "figures out of tolerance"; }
 cat "$work/check.out"
 grep -q "0 figures out of tolerance" "$work/check.out" || fail "no summary line"

@@ -192,7 +192,8 @@ void WriteAxis(json::Writer& w, const Columns& c, const plants::Plant& plant, si
 /// metrics.json (docs/experiments.md): "axes" is the first step (the scenario's first [[reference]],
 /// or the deployment's reference from t = 0) up to the next [[reference]]; "steps" has every
 /// [[reference]] entry's window; "inputs" and "controllers" cover the whole run.
-std::string Metrics(const config::Scenario& sc, const Record& rec, const plants::Plant& plant, double period_s, double wall_s) {
+std::string Metrics(const config::Scenario& sc, const config::RigConfig& rig, const Record& rec, const plants::Plant& plant, double period_s,
+                    double wall_s) {
   const Columns c = ToColumns(rec, plant);
   const size_t n = c.t.size(), n_y = plant.num_outputs();
   std::vector<double> step_times;
@@ -207,6 +208,20 @@ std::string Metrics(const config::Scenario& sc, const Record& rec, const plants:
   w.BeginObject().Key("scenario").String(sc.path).Key("title").String(sc.title);
   w.Key("cycles").Unsigned(n).Key("lost_samples").Unsigned(rec.lost).Key("duration_s").Number(n > 0 ? c.t.back() : 0.0);
   w.Key("wall_s").Number(wall_s);
+  // The envelope in effect (the deployment's, or the plant's stops less a margin), so that a figure
+  // about leaving it can name it instead of copying its bound; null for an unbounded side.
+  w.Key("envelope").BeginObject();
+  if (!rig.output_min.empty() || !rig.output_max.empty()) {
+    for (size_t i = 0; i < n_y; ++i) {
+      const auto [lo, hi] = config::EnvelopeOf(rig, i);
+      w.Key(plant.output_names()[i]).BeginObject().Key("min");
+      std::isinf(lo) ? w.Null() : w.Number(lo);
+      w.Key("max");
+      std::isinf(hi) ? w.Null() : w.Number(hi);
+      w.EndObject();
+    }
+  }
+  w.EndObject();
   w.Key("axes").BeginObject();
   if (n >= 2) {
     const auto [begin, end] = window_of(0);
@@ -302,11 +317,12 @@ int RunExperiment(const ExperimentOptions& options) {
   std::ofstream(deployment_path) << config::ExperimentDeployment(sc, outputs, rig_name);
   const config::Deployment d = config::LoadDeployment(deployment_path);
   const auto plant = plants::MakeDeploymentPlant(d);
+  // The envelope in effect, as the daemon derives it (the plant's stops when the file sets none).
+  config::Deployment resolved = d;
+  plants::DefaultEnvelope(resolved, *plant);
   {
     // The scenario's references inside the rig's envelope, named by the scenario's own lines (the
     // daemon would refuse the derived deployment's schedule, but by its lines).
-    config::Deployment resolved = d;
-    plants::DefaultEnvelope(resolved, *plant);
     for (const auto& ref : sc.references) {
       if (auto why = config::OutsideEnvelope(resolved.rig, ref.value)) throw config::ConfigError(sc.path, ref.line, "reference.value", *why);
     }
@@ -409,7 +425,7 @@ int RunExperiment(const ExperimentOptions& options) {
 
   AddTrueOutputs(rec, dir + "/sim.csv", *plant, period_s);
   WriteData(dir + "/data.csv", rec, *plant);
-  std::ofstream(dir + "/metrics.json") << Metrics(sc, rec, *plant, period_s, wall_s);
+  std::ofstream(dir + "/metrics.json") << Metrics(sc, resolved.rig, rec, *plant, period_s, wall_s);
   std::vector<std::pair<double, std::string>> changes;
   for (size_t k = 1; k < rec.samples.size(); ++k) {
     if (rec.samples[k].controller != rec.samples[k - 1].controller) changes.emplace_back(rec.samples[k].t, rec.samples[k].controller);
