@@ -5,8 +5,8 @@ configured plugins report (`rotorlab design`), drawn by gnuplot.
 
   design_plots.py [--build B] [--out DIR]     (default DIR: docs/results)
 
-Writes flc-membership.png (the five terms of e and ė: T1's triangles, IT2's upper and lower MFs
-with the footprint δ between them), flc-surface-t1.png and flc-surface-it2.png (the normalized
+Writes flc-membership.png (the five terms of e and ė, `--report membership`: T1's triangles, IT2's
+upper and lower MFs with the footprint δ between them), flc-surface-t1.png and flc-surface-it2.png (the normalized
 output over (e, ė), `--surface`), flc-surface-difference.png (IT2 − T1) and lmn-validity.png
 (Φ_i(ψ), `--report validity`).
 """
@@ -27,11 +27,6 @@ def design(build, config, controller, report=None):
     return json.loads(subprocess.run(args, check=True, stdout=subprocess.PIPE, text=True).stdout)
 
 
-def triangle(x, center, half_width):
-    """The plugins' triangular MF (control/fuzzy.hpp): max(0, 1 − |x − c| / w)."""
-    return max(0.0, 1.0 - abs(x - center) / half_width)
-
-
 def gnuplot(script):
     subprocess.run(["gnuplot"], input=script, text=True, check=True)
 
@@ -47,18 +42,20 @@ def main():
     surfaces = {"t1": design(args.build, "trms-t1.toml", "flc_t1", "surface")["surface"],
                 "it2": design(args.build, "trms-it2.toml", "flc_it2", "surface")["surface"]}
     validity = design(args.build, "ce150-lmn.toml", "lmn_hinf", "validity")["validity"]
+    mf = {"t1": design(args.build, "trms-t1.toml", "flc_t1", "membership")["membership"],
+          "it2": design(args.build, "trms-it2.toml", "flc_it2", "membership")["membership"]}
     names = ["NL", "NS", "Z", "PS", "PL"]
     with tempfile.TemporaryDirectory() as tmp:
         # Membership functions on [−1, 1].
+        # As the plugins fuzzify (`--report membership`): T1's triangles, IT2's upper and lower MFs.
+        delta = it2["footprint"]
+        if mf["t1"]["x"] != mf["it2"]["x"]:
+            raise SystemExit("design_plots.py: the two membership reports are sampled differently")
         with open(os.path.join(tmp, "mf.dat"), "w") as f:
-            delta = it2["footprint"]
-            for k in range(401):
-                x = -1.0 + k / 200.0
-                row = [x]
-                for c in t1["centers"]:
-                    row.append(triangle(x, c, t1["half_width"]))
-                for c in it2["centers"]:
-                    row += [triangle(x, c, it2["half_width"] * (1 + delta)), triangle(x, c, it2["half_width"] * (1 - delta))]
+            for i, x in enumerate(mf["t1"]["x"]):
+                row = [x] + [mf["t1"]["upper"][k][i] for k in range(5)]
+                for k in range(5):
+                    row += [mf["it2"]["upper"][k][i], mf["it2"]["lower"][k][i]]
                 f.write(" ".join(f"{v:.6g}" for v in row) + "\n")
         plots_t1 = ", ".join(f"'{tmp}/mf.dat' u 1:{2 + i} w l lw 2 lc {i + 1} t '{n}'" for i, n in enumerate(names))
         plots_it2 = ", ".join(f"'{tmp}/mf.dat' u 1:{8 + 2 * i}:{7 + 2 * i} w filledcurves fs transparent solid 0.3 lc {i + 1} t '{n}'"

@@ -171,14 +171,16 @@ Type1Flc::Type1Flc(const FuzzyPartition& partition, const FuzzyRuleTable& rules,
   }
 }
 
+std::array<double, kFuzzyTerms> Type1Flc::Memberships(double x) const noexcept {
+  x = Clip(x);
+  std::array<double, kFuzzyTerms> mu{};
+  for (size_t t = 0; t < kFuzzyTerms; ++t) mu[t] = Triangle(x, partition_.centers[t], partition_.half_width);
+  return mu;
+}
+
 double Type1Flc::Evaluate(double e, double de) const noexcept {
-  e = Clip(e);
-  de = Clip(de);
-  std::array<double, kFuzzyTerms> mu_e{}, mu_de{}, fired{};
-  for (size_t t = 0; t < kFuzzyTerms; ++t) {
-    mu_e[t] = Triangle(e, partition_.centers[t], partition_.half_width);
-    mu_de[t] = Triangle(de, partition_.centers[t], partition_.half_width);
-  }
+  const std::array<double, kFuzzyTerms> mu_e = Memberships(e), mu_de = Memberships(de);
+  std::array<double, kFuzzyTerms> fired{};
   // max over rules of min(firing, μ_C(y)) = max over output terms of min(strongest firing, μ_term(y)).
   for (size_t d = 0; d < kFuzzyTerms; ++d) {
     for (size_t i = 0; i < kFuzzyTerms; ++i) {
@@ -228,16 +230,18 @@ IntervalType2Flc::IntervalType2Flc(const FuzzyPartition& partition, const FuzzyR
   }
 }
 
-void IntervalType2Flc::Fire(double e, double de, std::array<double, kFuzzyRules>& lower, std::array<double, kFuzzyRules>& upper) const noexcept {
-  e = Clip(e);
-  de = Clip(de);
-  std::array<double, kFuzzyTerms> up_e{}, up_de{}, lo_e{}, lo_de{};
+void IntervalType2Flc::Memberships(double x, std::array<double, kFuzzyTerms>& lower, std::array<double, kFuzzyTerms>& upper) const noexcept {
+  x = Clip(x);
   for (size_t t = 0; t < kFuzzyTerms; ++t) {
-    up_e[t] = Triangle(e, partition_.centers[t], upper_half_width_);
-    up_de[t] = Triangle(de, partition_.centers[t], upper_half_width_);
-    lo_e[t] = Triangle(e, partition_.centers[t], lower_half_width_);
-    lo_de[t] = Triangle(de, partition_.centers[t], lower_half_width_);
+    upper[t] = Triangle(x, partition_.centers[t], upper_half_width_);
+    lower[t] = Triangle(x, partition_.centers[t], lower_half_width_);
   }
+}
+
+void IntervalType2Flc::Fire(double e, double de, std::array<double, kFuzzyRules>& lower, std::array<double, kFuzzyRules>& upper) const noexcept {
+  std::array<double, kFuzzyTerms> up_e{}, up_de{}, lo_e{}, lo_de{};
+  Memberships(e, lo_e, up_e);
+  Memberships(de, lo_de, up_de);
   for (size_t q = 0; q < kFuzzyRules; ++q) {
     upper[q] = std::min(up_e[rule_e_[q]], up_de[rule_de_[q]]);
     lower[q] = std::min(lo_e[rule_e_[q]], lo_de[rule_de_[q]]);

@@ -24,6 +24,14 @@ FlcLaw::FlcLaw(const FlcConfig& config) : config_(config) {
 
 double FlcLaw::Surface(double e, double de) const noexcept { return t1_ ? t1_->Evaluate(e, de) : it2_->Evaluate(e, de).y; }
 
+void FlcLaw::Memberships(double x, std::array<double, control::kFuzzyTerms>& lower, std::array<double, control::kFuzzyTerms>& upper) const noexcept {
+  if (t1_) {
+    lower = upper = t1_->Memberships(x);
+  } else {
+    it2_->Memberships(x, lower, upper);
+  }
+}
+
 void FlcLaw::Activate(const std::array<double, 2>& y, const std::array<double, 2>& r, const std::array<double, 2>& u_last) noexcept {
   // The first Update primes the differentiators on the error then (no derivative kick) and
   // computes the offset that makes its output equal u_last.

@@ -53,6 +53,8 @@ class FlcLaw {
 
   /// The normalized controller output Y for normalized ê, ê̇ (the control surface).
   [[nodiscard]] double Surface(double e, double de) const noexcept;
+  /// The lower and upper μ of the five input terms at normalized x (equal for type 1). Realtime-safe.
+  void Memberships(double x, std::array<double, control::kFuzzyTerms>& lower, std::array<double, control::kFuzzyTerms>& upper) const noexcept;
   [[nodiscard]] const FlcConfig& config() const noexcept { return config_; }
 
  private:

@@ -1,5 +1,6 @@
 // Plugin shell of FlcLaw, built twice: flc_t1 (ROTORLAB_FLC_TYPE2 = 0) and flc_it2 (= 1).
-// Parameters in, ABI calls through; `rotorlab design --surface` prints the control surface.
+// Parameters in, ABI calls through; `rotorlab design --surface` prints the control surface and
+// `--report membership` the input MFs.
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -71,6 +72,29 @@ class FlcPlugin final : public rotorlab::plugin::TwoAxisController<FlcLaw, FlcCo
         for (double e : grid) row.push_back(law_->Surface(e, de));
         w.Numbers(row);
       }
+      w.EndArray().EndObject().EndObject();
+      return w.str();
+    }
+    if (what == "membership") {
+      // lower[k][i], upper[k][i]: μ of term k (NL..PL) at x[i], as the law fuzzifies ê and ê̇ (for
+      // type 1 the two are equal). `rotorlab design --report membership`, drawn by design_plots.py.
+      std::vector<double> x;
+      std::vector<std::vector<double>> lower(rotorlab::control::kFuzzyTerms), upper(rotorlab::control::kFuzzyTerms);
+      std::array<double, rotorlab::control::kFuzzyTerms> lo{}, up{};
+      for (int i = 0; i <= 400; ++i) {
+        x.push_back(-1.0 + i / 200.0);
+        law_->Memberships(x.back(), lo, up);
+        for (size_t k = 0; k < lo.size(); ++k) {
+          lower[k].push_back(lo[k]);
+          upper[k].push_back(up[k]);
+        }
+      }
+      w.BeginObject().Key("membership").BeginObject().Key("terms").BeginArray();
+      for (const char* term : {"NL", "NS", "Z", "PS", "PL"}) w.String(term);
+      w.EndArray().Key("x").Numbers(x).Key("lower").BeginArray();
+      for (const auto& row : lower) w.Numbers(row);
+      w.EndArray().Key("upper").BeginArray();
+      for (const auto& row : upper) w.Numbers(row);
       w.EndArray().EndObject().EndObject();
       return w.str();
     }

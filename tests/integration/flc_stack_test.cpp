@@ -68,6 +68,45 @@ TEST(FlcStack, SurfaceIsTheDocumentedAntisymmetricGrid) {
   }
 }
 
+// `--report membership`: the input MFs the law fuzzifies with, sampled at 401 points of [−1, 1].
+// Table 5.1's triangles at half the spacing are a partition of unity (type 1); the IT2's lower MFs
+// lie under its upper ones, and both peak at 1 at the centers.
+TEST(FlcStack, MembershipReportIsTheLawsPartition) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("flc-membership");
+  for (const char* controller : {"flc_t1", "flc_it2"}) {
+    const auto [rc, out] = rotorlab::testing::RunCapture({kBin + "/rotorlab", "design", std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-it2.toml",
+                                                          "--controller", controller, "--report", "membership", "--json"},
+                                                         dir + "/" + controller, 30.0);
+    ASSERT_EQ(rc, 0) << ChildProcess::ReadFile(dir + "/" + controller + ".err");
+    ASSERT_EQ(out.rfind("{\"membership\":{\"terms\":[\"NL\",\"NS\",\"Z\",\"PS\",\"PL\"],\"x\":[", 0), 0U) << out.substr(0, 200);
+    const auto lower = Rows(out, out.find("\"lower\":[[") + 8), upper = Rows(out, out.find("\"upper\":[[") + 8);
+    ASSERT_EQ(lower.size(), 5U);
+    ASSERT_EQ(upper.size(), 5U);
+    const bool type2 = std::string(controller) == "flc_it2";
+    for (size_t i = 0; i < 401; ++i) {
+      double sum = 0;
+      for (size_t k = 0; k < 5; ++k) {
+        ASSERT_EQ(lower[k].size(), 401U);
+        ASSERT_LE(lower[k][i], upper[k][i] + 1e-15) << controller << " term " << k << " at " << i;
+        if (!type2) {
+          EXPECT_EQ(lower[k][i], upper[k][i]);
+        }
+        sum += upper[k][i];
+      }
+      if (!type2) {
+        EXPECT_NEAR(sum, 1.0, 1e-12) << "T1 triangles: a partition of unity, at sample " << i;
+      }
+    }
+    for (size_t k = 0; k < 5; ++k) {
+      EXPECT_NEAR(upper[k][100 * k], 1.0, 1e-12) << controller << ": term " << k << " peaks at its center";
+      EXPECT_NEAR(lower[k][100 * k], 1.0, 1e-12);
+    }
+    if (type2) {
+      EXPECT_LT(lower[2][150], upper[2][150] - 0.1) << "a footprint of uncertainty between the center and the next";
+    }
+  }
+}
+
 TEST(FlcStack, It2RaisesTheBeamInLockstep) {
   const std::string dir = rotorlab::testing::MakeScratchDir("flc-stack");
   const std::string config = rotorlab::config::WriteDeploymentVariant(std::string(ROTORLAB_SOURCE_DIR) + "/config/trms-it2.toml", dir + "/rig.toml",

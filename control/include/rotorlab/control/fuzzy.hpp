@@ -56,6 +56,9 @@ class Type1Flc {
   Type1Flc(const FuzzyPartition& partition, const FuzzyRuleTable& rules, size_t grid_points = 201);
   /// The crisp output for normalized e, ė (clipped to [−1, 1]). Realtime-safe.
   [[nodiscard]] double Evaluate(double e, double de) const noexcept;
+  /// μ of the five input terms at normalized x, as Evaluate fuzzifies e and ė (the design report's
+  /// membership plot). Realtime-safe.
+  [[nodiscard]] std::array<double, kFuzzyTerms> Memberships(double x) const noexcept;
 
  private:
   static constexpr size_t kMaxGrid = 1001;
@@ -80,6 +83,9 @@ class IntervalType2Flc {
   /// The firing intervals of every rule for normalized e, ė (clipped), in consequents() order.
   /// Realtime-safe.
   void Fire(double e, double de, std::array<double, kFuzzyRules>& lower, std::array<double, kFuzzyRules>& upper) const noexcept;
+  /// The upper and lower μ of the five input terms at normalized x, as Fire fuzzifies e and ė
+  /// (the design report's membership plot). Realtime-safe.
+  void Memberships(double x, std::array<double, kFuzzyTerms>& lower, std::array<double, kFuzzyTerms>& upper) const noexcept;
   /// The crisp consequents, sorted (the T1 output sets' centroids on [−1, 1]).
   [[nodiscard]] const std::array<double, kFuzzyRules>& consequents() const noexcept { return y_sorted_; }
 
