@@ -3,7 +3,7 @@
 #   make test   installs the dependencies, builds, runs the whole test suite with ctest
 #   make bench  the benchmarks (bench/), each a ratio against a reference from the same run
 #   make experiments  the thesis' experiments (experiments/), with metrics and plots
-#   make results  the experiments rerun against their committed expectations (ONLY=name,name)
+#   make results  the experiments rerun against their committed expectations (ONLY=name,name JOBS=n)
 #   make release-builds  a user's plain Release build with GCC 12 and clang 19, and the same warning-free
 BUILD ?= build
 JOBS ?= $(shell nproc)
@@ -56,8 +56,9 @@ experiments: build
 # (docs/results.md "How the figures are kept"); ONLY=name,name for some. Fails listing every figure
 # out of its tolerance. `experiments/results.py update` rewrites the expectations.
 ONLY ?=
+JOBS ?= 2
 results: build
-	experiments/results.py check --build $(BUILD) --out $(BUILD)/results $(if $(ONLY),--only $(ONLY))
+	experiments/results.py check --build $(BUILD) --out $(BUILD)/results --jobs $(JOBS) $(if $(ONLY),--only $(ONLY))
 
 # Release (-O3) with GCC 12 and clang 19, plain and with warnings as errors (scripts/release-builds.sh).
 release-builds: deps

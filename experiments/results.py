@@ -410,7 +410,7 @@ def main():
     ap.add_argument("--only", default="", help="comma-separated scenario names")
     ap.add_argument("--check", action="store_true", help="doc: compare only, exit 1 if any marked number differs")
     ap.add_argument("--jobs", type=int, default=1,
-                    help="scenarios run side by side (each its stack); more than 1 can lose a run's first cycles: two lockstep daemons on one DDS domain each take the other's recorder for their own (docs/results.md)")
+                    help="scenarios run side by side, each its own stack on the same DDS domain (each recorder is tagged with its run's rig, so no daemon takes another's for its own)")
     args = ap.parse_args()
     global EXPECTED
     if args.expected:

@@ -9,6 +9,7 @@
 #include "rotorlab/common/logging.hpp"
 #include "rotorlab/common/time.hpp"
 #include "rotorlab/daemon/state_pacer.hpp"
+#include "rotorlab/protocol/verbs.hpp"
 #include "rotorlab/rt/periodic_timer.hpp"
 
 namespace rotorlab::daemon {
@@ -101,7 +102,9 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   // Lossless (lockstep experiments): a State written before this writer has matched the
   // recorder's reader never reaches it, and the recorder may see the writer first (discovery has
   // two halves). So nothing leaves the ring until a reader has matched (at most 10 s); meanwhile
-  // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills.
+  // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills. A
+  // reader tagged with another rig (another experiment's recorder on the same domain) is not ours:
+  // only an untagged reader or one tagged with this rig releases the hold.
   bool reader_matched = !config_.telemetry.lossless;
   const bool simulated_time = config_.executive.timing == config::Timing::kLockstep;
   // On the wall clock, wake for each State as it is due (StatePacer); on simulated time cycles
@@ -112,10 +115,14 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   StatePacer pacer(static_cast<int64_t>(static_cast<double>(decimation) * 1e9 / config_.executive.rate_hz));
   const int64_t realtime_offset_ns = RealtimeNowNs() - MonotonicNowNs();  // start_ns is CLOCK_MONOTONIC
   const int64_t hold_until_ns = MonotonicNowNs() + 10'000'000'000;
+  const std::string own_tag = protocol::RigEndpointTag(config_.rig.name);
   TelemetryRecord rec;
   while (true) {
     const bool rt_done = stop.load() && !stats_.running.load();
-    if (!reader_matched) reader_matched = rt_done || state_writer_.MatchedReaders() > 0 || MonotonicNowNs() >= hold_until_ns;
+    if (!reader_matched) {
+      reader_matched = rt_done || MonotonicNowNs() >= hold_until_ns ||
+                       (state_writer_.MatchedReaders() > 0 && state_writer_.MatchedReadersWith(own_tag) + state_writer_.MatchedReadersWith("") > 0);
+    }
     bool took = false;
     bool published = false;
     while (reader_matched && ring_.try_pop(rec)) {

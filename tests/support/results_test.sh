@@ -4,7 +4,8 @@
 #   1. every scenario has an expectation, every figure a value, a tolerance and a reason (audit),
 #      a scenario's fitted number is what its fit gives (experiments/ta_tail_kc.py), and every
 #      marked number of docs/results.md is its expectation's (results.py doc --check);
-#   2. the short scenarios rerun on the whole stack and every figure is within its tolerance;
+#   2. the short scenarios rerun on the whole stack, two at a time, and every figure is within its
+#      tolerance;
 #   3. one figure of a copy of an expectation moved by twice its tolerance: the check exits 1 and
 #      names that figure and no other.
 # Usage: results_test.sh BUILD_DIR SOURCE_DIR
@@ -22,7 +23,9 @@ python3 "$results" doc --check || fail "docs/results.md says what the expectatio
 python3 "$src/experiments/ta_tail_kc.py" --build "$build" --check "$src/experiments/fig3_1_lqg_ta_kc.toml" || fail "fig3_1_lqg_ta_kc's k_c is not ta_tail_kc.py's fit"
 
 subset=fig3_1_lqg,fig3_1_lqg_ta,fig3_1_lqg_literal,fig5_3_t1,fig5_3_it2,fig6_5_quad,fig6_7_quad,calm_trms_pid,calm_trms_pid_pre18,calm_quad_pid,fig4_7_lmn,design_ce150_lmn
-python3 "$results" check --build "$build" --out "$work/runs" --only "$subset" > "$work/check.out" || { cat "$work/check.out"; fail "figures out of tolerance"; }
+# Two at a time: two lockstep stacks on one DDS domain, each daemon holding its State until its own
+# recorder has matched (a run that loses a cycle fails).
+python3 "$results" check --build "$build" --out "$work/runs" --only "$subset" --jobs 2 > "$work/check.out" || { cat "$work/check.out"; fail "figures out of tolerance"; }
 cat "$work/check.out"
 grep -q "0 figures out of tolerance" "$work/check.out" || fail "no summary line"
 

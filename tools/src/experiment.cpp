@@ -26,6 +26,7 @@
 #include "rotorlab/stack/stack.hpp"
 #include "rotorlab/ipc/dds.hpp"
 #include "rotorlab/plants/deployment_plant.hpp"
+#include "rotorlab/protocol/verbs.hpp"
 
 namespace rotorlab::tools {
 namespace {
@@ -358,7 +359,10 @@ int RunExperiment(const ExperimentOptions& options) {
   // The recorder subscribes before the daemon exists, and the simulator starts only once the
   // daemon's State writer has matched it: no cycle goes unrecorded.
   ipc::DdsParticipant participant(d.dds.domain, d.dds.loopback);
-  ipc::DdsReader state_reader(participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kStateLossless);
+  // Tagged with this run's rig: the daemon's lossless hold waits for this reader, not for another
+  // experiment's recorder on the same domain (which would release it before ours has matched).
+  ipc::DdsReader state_reader(participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kStateLossless, 256,
+                              ipc::QosExtras::UserData(protocol::RigEndpointTag(rig_name)));
   Record rec;
   rec.samples.reserve(expected_cycles + 16);
   auto take = [&] {
