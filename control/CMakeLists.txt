@@ -1,8 +1,8 @@
-rotorlab_library(control SOURCES src/pid.cpp src/state_space.cpp src/riccati.cpp src/step_metrics.cpp src/fuzzy.cpp src/hinf.cpp src/validity.cpp
+rotorlab_library(control SOURCES src/excitation.cpp src/pid.cpp src/state_space.cpp src/riccati.cpp src/step_metrics.cpp src/fuzzy.cpp src/hinf.cpp src/validity.cpp
   PUBLIC_DEPS rotorlab::common Eigen3::Eigen
   # SLICOT has no CMake package (docs/architecture.md §8): the Fortran libraries by name.
   PRIVATE_DEPS slicot lapack blas gfortran)
-rotorlab_unit_test(control_unit_tests SOURCES tests/pid_test.cpp tests/integrator_test.cpp tests/state_space_test.cpp tests/riccati_test.cpp tests/step_metrics_test.cpp tests/fuzzy_test.cpp tests/hinf_test.cpp tests/validity_test.cpp
+rotorlab_unit_test(control_unit_tests SOURCES tests/excitation_test.cpp tests/pid_test.cpp tests/integrator_test.cpp tests/state_space_test.cpp tests/riccati_test.cpp tests/step_metrics_test.cpp tests/fuzzy_test.cpp tests/hinf_test.cpp tests/validity_test.cpp
   DEPS rotorlab::control)
 
 # The `reference` tier: Octave reruns the script that produced the unit tests' reference values.

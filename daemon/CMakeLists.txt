@@ -1,6 +1,6 @@
 # rotorlabd (docs/architecture.md): units with one job each, the Executive wiring them.
 rotorlab_library(daemon SOURCES
-    src/swap_engine.cpp src/control_loop.cpp src/request_port.cpp src/controller_store.cpp
+    src/swap_engine.cpp src/control_loop.cpp src/request_port.cpp src/controller_store.cpp src/excitation_schedule.cpp
     src/command_service.cpp src/command_listener.cpp src/local_commands.cpp
     src/telemetry_publisher.cpp src/service_supervisor.cpp src/service.cpp
     src/event_log.cpp src/safety_supervisor.cpp src/swap_preflight.cpp src/executive.cpp
@@ -12,4 +12,4 @@ target_link_libraries(rotorlabd PRIVATE rotorlab::daemon rotorlab::logging CLI11
 rotorlab_target_defaults(rotorlabd)
 install(TARGETS rotorlabd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-rotorlab_unit_test(daemon_unit_tests SOURCES tests/safety_supervisor_test.cpp tests/swap_preflight_test.cpp tests/state_pacer_test.cpp DEPS rotorlab::daemon rotorlab::preflight)
+rotorlab_unit_test(daemon_unit_tests SOURCES tests/excitation_schedule_test.cpp tests/safety_supervisor_test.cpp tests/swap_preflight_test.cpp tests/state_pacer_test.cpp DEPS rotorlab::daemon rotorlab::preflight)

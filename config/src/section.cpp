@@ -47,6 +47,7 @@ Section::Section(const toml::table* table, std::string path, const std::string* 
     : table_(table), path_(std::move(path)), file_(file), line_(table != nullptr ? LineOf(*table, line) : line) {}
 
 bool Section::has(const std::string& key) const { return table_ != nullptr && table_->contains(key); }
+bool Section::is_array(const std::string& key) const { return table_ != nullptr && table_->get(key) != nullptr && table_->get(key)->is_array(); }
 
 const toml::node* Section::Lookup(const std::string& key) {
   read_.push_back(key);

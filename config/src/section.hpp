@@ -20,6 +20,7 @@ class Section {
 
   [[nodiscard]] bool present() const noexcept { return table_ != nullptr; }
   [[nodiscard]] bool has(const std::string& key) const;
+  [[nodiscard]] bool is_array(const std::string& key) const;
   [[nodiscard]] int line() const noexcept { return line_; }
   [[nodiscard]] std::string KeyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 

@@ -98,13 +98,14 @@ plugin = "trms_pid"
 )", "test.toml");
   const std::array<std::string_view, 2> outputs{"az", "el"};
   const std::array<std::string_view, 1> disturbances{"el_torque_nm"};
-  const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(d, 6, outputs, disturbances); }, "reference");
+  const std::array<std::string_view, 2> inputs{"main", "tail"};
+  const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(d, 6, outputs, disturbances, inputs); }, "reference");
   EXPECT_EQ(e.key(), "rig.reference");
   EXPECT_EQ(e.line(), 4);
   EXPECT_NE(std::string(e.what()).find("expected 2 values, one per output of trms (az, el), got 3"), std::string::npos) << e.what();
   const Deployment bad_channel = ParseDeployment(std::string(kMinimal) + "[sim.sensors.pitch]\nnoise_std = 0.1\n", "test.toml");
   const auto channel =
-      rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad_channel, 6, outputs, disturbances); }, "sim.sensors.pitch");
+      rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad_channel, 6, outputs, disturbances, inputs); }, "sim.sensors.pitch");
   EXPECT_EQ(channel.key(), "sim.sensors.pitch");
   EXPECT_EQ(channel.line(), 7);
 }
@@ -277,8 +278,9 @@ swap = "pid"
 
   const std::array<std::string_view, 2> outputs{"az", "el"};
   const std::array<std::string_view, 1> none{"d"};
+  const std::array<std::string_view, 2> inputs{"main", "tail"};
   const Deployment bad = ParseDeployment(two + "[[schedule]]\nt_s = 1\nreference = [0.1]\n", "test.toml");
-  const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad, 6, outputs, none); }, "a reference of the wrong length");
+  const auto e = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(bad, 6, outputs, none, inputs); }, "a reference of the wrong length");
   EXPECT_EQ(e.key(), "schedule.reference");
 }
 
@@ -318,4 +320,74 @@ TEST(Deployment, PluginDirsDefaultToTheUsersDirectoryAndAreChecked) {
   EXPECT_NE(empty.find("key 'plugins.dirs': expected an array of at most 16 non-empty strings"), std::string::npos) << empty;
   const std::string number = ErrorOf(std::string(kMinimal) + "[plugins]\ndirs = [3]\n").what();
   EXPECT_NE(number.find("key 'plugins.dirs'"), std::string::npos) << number;
+}
+
+// [[excitation]] (issue 22): each signal's keys, refused by line and key when they do not fit the
+// signal, the rate or the plant, and no two entries on one input at once.
+TEST(Deployment, ExcitationEntries) {
+  const std::string base = std::string(kMinimal);
+  const Deployment d = ParseDeployment(base + R"(
+[[excitation]]
+channel = "main"
+signal = "prbs"
+amplitude = 0.1
+t = 5
+duration_s = 60
+band_hz = 2.0
+seed = 7
+
+[[excitation]]
+channel = "tail"
+signal = "chirp"
+amplitude = 0.05
+duration_s = 30
+f0_hz = 0.05
+f1_hz = 1.5
+open_loop = true
+trim = 0.1
+
+[[excitation]]
+channel = "main"
+signal = "multisine"
+amplitude = 0.05
+t = 70
+duration_s = 50
+band_hz = [0.1, 1.0]
+)", "test.toml");
+  ASSERT_EQ(d.excitation.size(), 3U);
+  EXPECT_EQ(d.excitation[0].channel, "main");
+  EXPECT_EQ(d.excitation[0].signal.kind, rotorlab::control::ExcitationKind::kPrbs);
+  EXPECT_EQ(d.excitation[0].t_s, 5.0);
+  EXPECT_EQ(d.excitation[0].signal.band_hi_hz, 2.0);
+  EXPECT_EQ(d.excitation[0].signal.seed, 7U);
+  EXPECT_FALSE(d.excitation[0].open_loop);
+  EXPECT_EQ(d.excitation[1].signal.kind, rotorlab::control::ExcitationKind::kChirp);
+  EXPECT_TRUE(d.excitation[1].open_loop);
+  EXPECT_EQ(d.excitation[1].trim, 0.1);
+  EXPECT_EQ(d.excitation[2].signal.band_lo_hz, 0.1);
+  EXPECT_EQ(d.excitation[2].signal.band_hi_hz, 1.0);
+
+  const std::string entry = "\n[[excitation]]\nchannel = \"main\"\namplitude = 0.1\nduration_s = 10\n";
+  EXPECT_EQ(ErrorOf(base + entry + "signal = \"noise\"\nband_hz = 1\n").key(), "excitation[0].signal");
+  EXPECT_EQ(ErrorOf(base + entry + "signal = \"chirp\"\nband_hz = 1\n").key(), "excitation[0].band_hz");
+  EXPECT_EQ(ErrorOf(base + entry + "signal = \"prbs\"\nf1_hz = 1\n").key(), "excitation[0].f1_hz");
+  EXPECT_EQ(ErrorOf(base + entry + "signal = \"prbs\"\nband_hz = 1\ntrim = 0.2\n").key(), "excitation[0].trim");
+  EXPECT_EQ(ErrorOf(base + entry + "signal = \"prbs\"\nband_hz = [2, 1]\n").key(), "excitation[0].band_hz");
+  EXPECT_EQ(ErrorOf(base + entry + "signal = \"prbs\"\n").key(), "excitation[0].band_hz");
+  // At 1000 Hz nothing above 500 Hz; the error names the rate.
+  const auto nyquist = ErrorOf(base + entry + "signal = \"prbs\"\nband_hz = 600\n");
+  EXPECT_EQ(nyquist.key(), "excitation");
+  EXPECT_NE(std::string(nyquist.what()).find("executive.rate_hz = 1000"), std::string::npos) << nyquist.what();
+  const auto overlap = ErrorOf(base + entry + "signal = \"prbs\"\nband_hz = 1\n" + entry + "signal = \"steps\"\nband_hz = 1\nt = 9\n");
+  EXPECT_EQ(overlap.key(), "excitation");
+  EXPECT_NE(std::string(overlap.what()).find("overlaps"), std::string::npos) << overlap.what();
+  // The channel is the plant's to judge.
+  std::string rotor = base + entry + "signal = \"prbs\"\nband_hz = 1\n";
+  rotor.replace(rotor.find("channel = \"main\""), 16, "channel = \"rotor\"");
+  const Deployment wrong = ParseDeployment(rotor, "test.toml");
+  const std::array<std::string_view, 2> outputs{"az", "el"}, inputs{"main", "tail"};
+  const std::array<std::string_view, 1> disturbances{"el_torque_nm"};
+  const auto channel = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(wrong, 6, outputs, disturbances, inputs); }, "channel");
+  EXPECT_EQ(channel.key(), "excitation.channel");
+  EXPECT_NE(std::string(channel.what()).find("expected an input of trms (main, tail), got \"rotor\""), std::string::npos) << channel.what();
 }

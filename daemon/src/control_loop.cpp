@@ -10,8 +10,8 @@
 namespace rotorlab::daemon {
 
 ControlLoop::ControlLoop(const host::RigShape& rig, LoopSettings settings, SensorSource& sensor, CommandSink& commands, SafetySupervisor& supervisor,
-                         SwapEngine& engine, RequestPort& requests, RtEventQueue& events, LoopOutputs outputs, const double* safe_u,
-                         const double* reference)
+                         SwapEngine& engine, RequestPort& requests, ExcitationSchedule& excitation, RtEventQueue& events, LoopOutputs outputs,
+                         const double* safe_u, const double* reference)
     : rig_(rig),
       settings_(settings),
       sensor_(sensor),
@@ -19,6 +19,7 @@ ControlLoop::ControlLoop(const host::RigShape& rig, LoopSettings settings, Senso
       supervisor_(supervisor),
       engine_(engine),
       requests_(requests),
+      excitation_(excitation),
       events_(events),
       out_(outputs),
       reference_(reference, rig.n_r) {
@@ -146,6 +147,8 @@ void ControlLoop::RunWith(Clock& clock, int64_t period_ns, int64_t start_ns, con
       if (!engine_.Step(cycle, in, last_u_, u)) {
         safety = Safety::kFault;
         std::copy_n(safe_u_, n_u, u);
+      } else {
+        (void)excitation_.Apply(cycle, u);
       }
     }
     // A fault latched this cycle (by the sensor check or the controller's): to the event log.

@@ -56,6 +56,11 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   const uint32_t initial_slot = names_.Assign(active->name);
   requests_ = std::make_unique<RequestPort>(mailbox_, events_, PrepareSchedule(config_, *store_, names_));
   if (!config_.schedule.empty()) spdlog::info("schedule: {} timed actions", config_.schedule.size());
+  excitation_ = std::make_unique<ExcitationSchedule>(config_.excitation, plant_->input_names(), config_.executive.rate_hz);
+  for (const auto& e : config_.excitation) {
+    spdlog::info("excitation: {} on '{}' from {} s for {} s, amplitude {}{}", control::ExcitationKindName(e.signal.kind), e.channel, e.t_s,
+                 e.signal.duration_s, e.signal.amplitude, e.open_loop ? ", open loop" : "");
+  }
   SwapLimits limits;
   limits.budget_ns = static_cast<int64_t>(config_.executive.controller_budget_us * 1e3);
   limits.window_cycles = static_cast<uint64_t>(std::llround(config_.executive.rollback_window_ms * 1e-3 * config_.executive.rate_hz));
@@ -71,8 +76,8 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   settings.rate_hz = config_.executive.rate_hz;
   settings.sensor_timeout_ns = static_cast<int64_t>(config_.executive.sensor_timeout_ms * 1e6);
   settings.lossless_telemetry = config_.telemetry.lossless;
-  loop_ = std::make_unique<ControlLoop>(rig_, settings, *sensor_, *commands_, supervisor_, *engine_, *requests_, events_, LoopOutputs{ring_, stats_, timing_},
-                                        safe_u_, reference_);
+  loop_ = std::make_unique<ControlLoop>(rig_, settings, *sensor_, *commands_, supervisor_, *engine_, *requests_, *excitation_, events_,
+                                        LoopOutputs{ring_, stats_, timing_}, safe_u_, reference_);
 
   const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;
   dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback, config_.dds.identity);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rotorlab/common/setting.hpp"
+#include "rotorlab/control/excitation.hpp"
 #include "rotorlab/config/error.hpp"
 
 namespace rotorlab::config {
@@ -209,6 +210,19 @@ struct ScheduledAction {
   int line = 0;
 };
 
+/// An [[excitation]] entry (docs/identification.md): a signal on one input of the plant from t_s
+/// for its duration, added to the controller's output, or with open_loop the whole input: `trim`
+/// plus the signal (no trim given: the controller's output at t_s, held). The envelope and every
+/// other check stay active.
+struct ExcitationConfig {
+  std::string channel;            ///< an input of the plant
+  control::ExcitationSpec signal;
+  double t_s = 0.0;               ///< [s] from the first cycle
+  bool open_loop = false;
+  std::optional<double> trim;     ///< open_loop: the input around which to excite [input units]
+  int line = 0;
+};
+
 struct Deployment {
   std::string path;
   std::string hash;  ///< FNV-1a 64 of the file's bytes, hex
@@ -227,14 +241,15 @@ struct Deployment {
   ComediConfig comedi;  ///< [comedi]: the hardware driver rotorlab-comedi (absent: the rig is simulated)
   std::vector<ControllerConfig> controllers;
   std::vector<ScheduledAction> schedule;  ///< sorted by t_s (stable)
+  std::vector<ExcitationConfig> excitation;  ///< in file order; no two overlap on one channel
 
   [[nodiscard]] const ControllerConfig* FindController(const std::string& name) const noexcept;
 };
 
-/// Checks what only the plant knows: reference and initial_state lengths, sensor channel and
-/// disturbance names. @throws ConfigError.
+/// Checks what only the plant knows: reference and initial_state lengths, sensor channel,
+/// disturbance and excitation channel names. @throws ConfigError.
 void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const std::string_view> outputs,
-                       std::span<const std::string_view> disturbances);
+                       std::span<const std::string_view> disturbances, std::span<const std::string_view> inputs);
 /// Output i's envelope [lo, hi]; ±infinity where the rig has none.
 std::pair<double, double> EnvelopeOf(const RigConfig& rig, size_t i);
 /// Why `reference` (one value per output) is not inside the rig's envelope, e.g. "reference 1 = 9

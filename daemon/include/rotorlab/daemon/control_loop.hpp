@@ -5,7 +5,8 @@
 //   2. a request due at this boundary is applied (reference, timing reset here; controller
 //      requests by the SwapEngine)
 //   3. the SafetySupervisor judges the measurement (age, finiteness, envelope, rate)
-//   4. the SwapEngine runs the controllers, or the rig gets its safe output
+//   4. the SwapEngine runs the controllers, or the rig gets its safe output; a running controller's
+//      output gets the [[excitation]] due this cycle (excitation_schedule.hpp)
 //   5. the actuator limits, the command published, a telemetry record pushed, the counters
 // When stopping, the safe output is published marked final.
 //
@@ -15,6 +16,7 @@
 #include <cstdint>
 
 #include "rotorlab/config/deployment.hpp"
+#include "rotorlab/daemon/excitation_schedule.hpp"
 #include "rotorlab/daemon/loop_ports.hpp"
 #include "rotorlab/daemon/reference_ramp.hpp"
 #include "rotorlab/daemon/request_port.hpp"
@@ -42,7 +44,8 @@ class ControlLoop {
  public:
   /// `safe_u`: the rig's safe input (n_u values); `reference`: the initial setpoint (n_r values).
   ControlLoop(const host::RigShape& rig, LoopSettings settings, SensorSource& sensor, CommandSink& commands, SafetySupervisor& supervisor,
-              SwapEngine& engine, RequestPort& requests, RtEventQueue& events, LoopOutputs outputs, const double* safe_u, const double* reference);
+              SwapEngine& engine, RequestPort& requests, ExcitationSchedule& excitation, RtEventQueue& events, LoopOutputs outputs,
+              const double* safe_u, const double* reference);
 
   /// RT. Run cycles until `stop`; times are relative to `start_ns` (CLOCK_MONOTONIC).
   void Run(int64_t start_ns, const std::atomic<bool>& stop) noexcept;
@@ -60,6 +63,7 @@ class ControlLoop {
   SafetySupervisor& supervisor_;
   SwapEngine& engine_;
   RequestPort& requests_;
+  ExcitationSchedule& excitation_;
   RtEventQueue& events_;
   LoopOutputs out_;
   double safe_u_[ipc::kMaxChannels] = {};

@@ -87,6 +87,7 @@ class Executive {
 
   std::unique_ptr<ControllerStore> store_;
   std::unique_ptr<RequestPort> requests_;
+  std::unique_ptr<ExcitationSchedule> excitation_;
   std::unique_ptr<SwapEngine> engine_;
   std::unique_ptr<IoxSensorSource> sensor_;
   std::unique_ptr<IoxCommandSink> commands_;

@@ -21,7 +21,7 @@ inline std::unique_ptr<Plant> MakeDeploymentPlant(const config::Deployment& d) {
   } catch (const SettingError& e) {
     throw config::PlantSettingError(d, e);
   }
-  config::CheckAgainstPlant(d, plant->num_states(), plant->output_names(), plant->disturbance_names());
+  config::CheckAgainstPlant(d, plant->num_states(), plant->output_names(), plant->disturbance_names(), plant->input_names());
   return plant;
 }
 
