@@ -99,7 +99,7 @@ set_tests_properties(hot_swap_Storm PROPERTIES RUN_SERIAL ON)
 rotorlab_integration_test(integration_commands_cli SOURCES integration/commands_cli_test.cpp)
 rotorlab_integration_test(integration_lqg_stack SOURCES integration/lqg_stack_test.cpp)
 rotorlab_integration_test(integration_quad_stack SOURCES integration/quad_stack_test.cpp)
-rotorlab_integration_test(integration_experiment SOURCES integration/experiment_test.cpp)
+rotorlab_integration_test(integration_experiment SOURCES integration/experiment_test.cpp DEPS rotorlab::control)
 # Shipped controllers calm on their rigs' sensor models (experiments/calm_*.toml), one entry each.
 rotorlab_integration_test(integration_calm SOURCES integration/calm_test.cpp)
 rotorlab_integration_test(integration_flc_stack SOURCES integration/flc_stack_test.cpp)

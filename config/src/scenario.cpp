@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "excitation_tables.hpp"
 #include "section.hpp"
 
 namespace rotorlab::config {
@@ -131,6 +132,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
     t.Finish();
     s.swaps.push_back(w);
   }
+  s.excitation = detail::ReadExcitationEntries(top);
   top.Finish();
   return s;
 }
@@ -231,6 +233,11 @@ std::string ExperimentDeployment(const Scenario& s, std::span<const std::string_
     schedule.push_back(toml::table{{"t_s", w.t_s}, {"swap", w.controller}});
   }
   if (schedule.empty()) d.erase("schedule");
+  if (!s.excitation.empty()) {
+    detail::CheckExcitationAtRate(s.excitation, rate_hz, s.path);  // named by the scenario's lines
+    toml::array& excitation = SubArray(d, "excitation", file, "excitation");
+    for (const auto& e : s.excitation) excitation.push_back(detail::ExcitationTable(e));
+  }
 
   std::ostringstream out;
   out << "# Derived by `rotorlab experiment " << s.path << "` from " << s.config_path << " (docs/experiments.md).\n"

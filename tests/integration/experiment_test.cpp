@@ -10,6 +10,7 @@
 
 #include "child_process.hpp"
 #include "rotorlab/common/csv_table.hpp"
+#include "rotorlab/control/excitation.hpp"
 
 namespace {
 
@@ -98,6 +99,77 @@ TEST(Experiment, SchedulesLandOnTheirCyclesAndNothingIsLost) {
   ASSERT_EQ(again.WaitFor(120.0), 0) << again.Stderr();
   EXPECT_EQ(rotorlab::ChildProcess::ReadFile(dir + "/a/data.csv"), rotorlab::ChildProcess::ReadFile(dir + "/b/data.csv"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/b/outputs.png"));
+}
+
+// [[excitation]] (issue 22) through the whole stack: the recorded input is the generator's signal,
+// exactly, open loop around its trim, and added to the PID's output closed loop; outside its window
+// the input is the controller's alone.
+TEST(Experiment, ExcitationReachesTheRecordedInput) {
+  const std::string dir = rotorlab::testing::MakeScratchDir("experiment-excitation");
+  const std::string scenario = WriteScenario(dir, R"(controller = "pid"
+duration_s = 3.0
+[[reference]]
+t = 0.0
+value = [0.0, 0.1]
+[[excitation]]
+channel = "tail"
+signal = "prbs"
+amplitude = 0.05
+t = 1.0
+duration_s = 1.0
+band_hz = 20
+seed = 5
+open_loop = true
+trim = 0.02
+[[excitation]]
+channel = "main"
+signal = "chirp"
+amplitude = 0.03
+t = 0.5
+duration_s = 2.0
+f0_hz = 0.5
+f1_hz = 5
+)");
+  rotorlab::ChildProcess run({kBin + "/rotorlab", "experiment", scenario, "--out", dir + "/x", "--no-plots", "-q"}, dir + "/x.out", dir + "/x.err");
+  ASSERT_EQ(run.WaitFor(120.0), 0) << run.Stderr();
+  const auto data = rotorlab::ReadCsv(dir + "/x/data.csv", {"controller"});
+  ASSERT_EQ(data.rows.size(), 3001U);
+  rotorlab::control::ExcitationSpec prbs;
+  prbs.kind = rotorlab::control::ExcitationKind::kPrbs;
+  prbs.amplitude = 0.05;
+  prbs.duration_s = 1.0;
+  prbs.band_hi_hz = 20;
+  prbs.seed = 5;
+  const rotorlab::control::ExcitationSignal expected(prbs, 1e-3);
+  const size_t t = data.Column("t_s"), tail = data.Column("u_tail");
+  size_t excited = 0;
+  for (size_t k = 0; k < data.rows.size(); ++k) {
+    const double time = data.rows[k][t];
+    if (time >= 0.9995 && time < 1.9995) {
+      ASSERT_NEAR(data.rows[k][tail], 0.02 + expected.At(time - 1.0), 1e-12) << "t = " << time;
+      ++excited;
+    } else {
+      ASSERT_NE(std::abs(data.rows[k][tail] - 0.02), 0.05) << "no PRBS level outside the window, t = " << time;
+    }
+  }
+  EXPECT_EQ(excited, 1000U);
+  // The chirp is added to the PID's output: the same run without it differs on the main input
+  // from t = 0.5 s on, not before.
+  const std::string plain = WriteScenario(dir, R"(controller = "pid"
+duration_s = 3.0
+[[reference]]
+t = 0.0
+value = [0.0, 0.1]
+)");
+  rotorlab::ChildProcess base({kBin + "/rotorlab", "experiment", plain, "--out", dir + "/p", "--no-plots", "-q"}, dir + "/p.out", dir + "/p.err");
+  ASSERT_EQ(base.WaitFor(120.0), 0) << base.Stderr();
+  const auto without = rotorlab::ReadCsv(dir + "/p/data.csv", {"controller"});
+  const size_t main = data.Column("u_main");
+  for (size_t k = 0; k < 500; ++k) ASSERT_EQ(data.rows[k][main], without.rows[k][main]) << "before the chirp, row " << k;
+  // Its first excited cycle: the PID's output plus the chirp's first sample (sin 0 = 0), then apart.
+  double largest = 0;
+  for (size_t k = 500; k < 2500; ++k) largest = std::max(largest, std::abs(data.rows[k][main] - without.rows[k][main]));
+  EXPECT_GT(largest, 0.02);
 }
 
 TEST(Experiment, BadScenarioIsRefusedBeforeAnythingStarts) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "rotorlab/config/error.hpp"
+#include "rotorlab/config/deployment.hpp"
 
 namespace rotorlab::config {
 
@@ -49,6 +50,7 @@ struct Scenario {
   int noise_line = 0;
   std::vector<ScenarioDisturbance> disturbances;
   std::vector<ScenarioSwap> swaps;
+  std::vector<ExcitationConfig> excitation;  ///< [[excitation]], as in a deployment (t from the run's start)
   std::string text;  ///< the file's bytes (the derived deployment re-reads the tables from it)
 };
 
@@ -59,7 +61,8 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name);
 /// The deployment that runs `scenario` in lockstep as rig `rig_name`, as TOML text: the scenario's
 /// deployment with executive.timing and sim.mode = "lockstep", sim.rate_hz = executive.rate_hz,
 /// sim.seed, sim.initial_state, State on every cycle, rt.allow_non_rt, the references and swaps as [[schedule]],
-/// the disturbances appended to [[sim.disturbances]], noise as [sim.sensors.NAME].noise_std,
+/// the disturbances appended to [[sim.disturbances]], the excitation to [[excitation]], noise as
+/// [sim.sensors.NAME].noise_std,
 /// [plant.scale] multiplied into [<plant>.scale], [controller.params] over the controller's params.
 /// `outputs` are the plant's output names. @throws ConfigError.
 std::string ExperimentDeployment(const Scenario& scenario, std::span<const std::string_view> outputs, const std::string& rig_name);
