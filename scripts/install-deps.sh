@@ -18,6 +18,7 @@ packages=(
   iproute2 tshark openssl
   debootstrap systemd-container lintian
   libssl-dev nlohmann-json3-dev
+  libceres-dev
   clang libclang-rt-14-dev clang-19
   chromium
 )

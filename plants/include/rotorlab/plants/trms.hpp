@@ -8,8 +8,11 @@
 // Outputs: y = [az, el] (el shifted by elevation_offset_rad when trms.elevation_zero = "rest", D7).
 // Disturbances: d = [az_torque_nm, el_torque_nm], external torques about the two axes [N·m].
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "rotorlab/common/result.hpp"
@@ -59,22 +62,150 @@ struct TbParams {
 
 /// D6: the S1/S4 parameter set swaps k_h ↔ k_v and j_mr ↔ j_tr (k_v = 0.00545 there).
 void UseS1Parameters(TbParams& p) noexcept;
-/// The numeric parameters by name, for [trms.nominal] and [trms.scale].
+
+/// The numeric parameters a deployment may set by name ([trms.nominal], [trms.scale]) and
+/// `rotorlab identify` may estimate, in one table: name, unit, member. Their values, as the model's
+/// scalar type T, are TbCoefficients<T>, indexed by TbField.
+enum TbField : size_t {
+  kLm, kLt, kKv, kKh, kJmr, kJtr, kTmr, kTtr, kD, kE, kG, kSf, kGravity, kInvJv, kGravityCos, kGravitySin, kCentrifugal, kNumTbFields
+};
+struct TbParamField {
+  std::string_view name;
+  std::string_view unit;
+  double TbParams::*member;
+};
+inline constexpr std::array<TbParamField, kNumTbFields> kTbFields{{
+    {"l_m", "m", &TbParams::l_m_m},
+    {"l_t", "m", &TbParams::l_t_m},
+    {"k_v", "N m s/rad", &TbParams::k_v},
+    {"k_h", "N m s/rad", &TbParams::k_h},
+    {"j_mr", "kg m^2", &TbParams::j_mr_kgm2},
+    {"j_tr", "kg m^2", &TbParams::j_tr_kgm2},
+    {"T_mr", "s", &TbParams::t_mr_s},
+    {"T_tr", "s", &TbParams::t_tr_s},
+    {"D", "kg m^2", &TbParams::d_kgm2},
+    {"E", "kg m^2", &TbParams::e_kgm2},
+    {"G", "kg m^2", &TbParams::g_kgm2},
+    {"S_f", "-", &TbParams::s_f},
+    {"g", "m/s^2", &TbParams::gravity_mps2},
+    {"inv_J_v", "1/(kg m^2)", &TbParams::inv_j_v},
+    {"gravity_cos", "kg m", &TbParams::gravity_cos_kgm},
+    {"gravity_sin", "kg m", &TbParams::gravity_sin_kgm},
+    {"centrifugal", "kg m^2", &TbParams::centrifugal_kgm2},
+}};
+template <typename T>
+using TbCoefficients = std::array<T, kNumTbFields>;
+
+/// The parameters' values as T. Realtime-safe.
+template <typename T>
+TbCoefficients<T> CoefficientsOf(const TbParams& p) noexcept {
+  TbCoefficients<T> c;
+  for (size_t i = 0; i < kNumTbFields; ++i) c[i] = T(p.*kTbFields[i].member);
+  return c;
+}
+
+/// The numeric parameters by name, for [trms.nominal] and [trms.scale] (kTbFields).
 std::vector<NumberRef> ParameterRefs(TbParams& p);
 
-/// Rotor speed and thrust maps with their derivatives (eq. 2.24).
-struct RotorMap {
-  double speed_radps;       ///< ω(u), clamped when enabled
-  double dspeed_du;         ///< dω/du (0 while clamped)
-  double thrust;            ///< F(ω) [balance units]
-  double dthrust_dspeed;    ///< dF/dω
+/// Rotor speed and thrust maps with their derivatives (eq. 2.24), for the drive state's type T.
+template <typename T>
+struct RotorMapT {
+  T speed_radps;       ///< ω(u), clamped when enabled
+  T dspeed_du;         ///< dω/du (0 while clamped)
+  T thrust;            ///< F(ω) [balance units]
+  T dthrust_dspeed;    ///< dF/dω
 };
-RotorMap MainRotor(double main_drive, const TbParams& p) noexcept;
-RotorMap TailRotor(double tail_drive, const TbParams& p) noexcept;
+using RotorMap = RotorMapT<double>;
+
+namespace detail {
+// Polynomial coefficients, ascending powers (c0 + c1 x + …), eq. 2.24 with docs/models.md D3.
+inline constexpr std::array<double, 7> kMainSpeedSource{0.0, 1283.41, 63.45, -1238.64, -129.26, 599.73, 90.99};
+inline constexpr std::array<double, 7> kMainSpeedPrinted{0.0, 1283.41, 63.45, -1283.64, -129.26, 599.73, 99.99};
+inline constexpr std::array<double, 6> kTailSpeed{0.0, 3768.83, 262.27, -4283.15, -194.69, 2020.0};
+inline constexpr std::array<double, 6> kMainThrust{0.0, 9.544e-2, -1.632e-4, 4.123e-6, 1.09e-9, -3.48e-12};
+inline constexpr std::array<double, 6> kTailThrust{0.0, 8.01e-2, -1.808e-4, 2.511e-7, -1.595e-11, -3.0e-14};
+
+// Value and derivative of a polynomial by Horner's scheme.
+template <typename T, size_t N>
+std::pair<T, T> Horner(const std::array<double, N>& c, const T& x) noexcept {
+  T value = T(c[N - 1]);
+  T derivative = T(0.0);
+  for (size_t i = N - 1; i-- > 0;) {
+    derivative = derivative * x + value;
+    value = value * x + c[i];
+  }
+  return {value, derivative};
+}
+
+template <typename T, size_t NS, size_t NT>
+RotorMapT<T> Rotor(const std::array<double, NS>& speed, const std::array<double, NT>& thrust, const T& drive, bool clamp, double speed_min,
+                   double speed_max) noexcept {
+  const auto [w, dw] = Horner(speed, drive);
+  RotorMapT<T> map{w, dw, T(0.0), T(0.0)};
+  if (clamp && (w < T(speed_min) || w > T(speed_max))) {
+    map.speed_radps = w < T(speed_min) ? T(speed_min) : T(speed_max);
+    map.dspeed_du = T(0.0);
+  }
+  const auto [f, df] = Horner(thrust, map.speed_radps);
+  map.thrust = f;
+  map.dthrust_dspeed = df;
+  return map;
+}
+}  // namespace detail
+
+/// Realtime-safe.
+template <typename T>
+RotorMapT<T> MainRotor(const T& main_drive, const TbParams& p) noexcept {
+  return detail::Rotor(p.printed_main_polynomial ? detail::kMainSpeedPrinted : detail::kMainSpeedSource, detail::kMainThrust, main_drive,
+                       p.clamp_speeds, p.main_speed_min_radps, p.main_speed_max_radps);
+}
+/// Realtime-safe.
+template <typename T>
+RotorMapT<T> TailRotor(const T& tail_drive, const TbParams& p) noexcept {
+  return detail::Rotor(detail::kTailSpeed, detail::kTailThrust, tail_drive, p.clamp_speeds, p.tail_speed_min_radps, p.tail_speed_max_radps);
+}
+
+/// Eqs. 2.21–2.23 (docs/models.md §1.1) for a state and parameter values of type T (double for
+/// the simulator, a Ceres Jet for `rotorlab identify`); inputs and disturbances are data. `d` may be
+/// null. The options (clamping, the polynomial, the input limit) come from `p`, the numbers from
+/// `c`. Realtime-safe.
+template <typename T>
+void DerivativeTBOf(const T* x, const double* u, const double* d, T* xdot, const TbParams& p, const TbCoefficients<T>& c, Evaluation mode) noexcept {
+  using std::cos;
+  using std::sin;
+  const double u_main = mode.saturate_inputs ? std::clamp(u[kMain], -p.input_limit, p.input_limit) : u[kMain];
+  const double u_tail = mode.saturate_inputs ? std::clamp(u[kTail], -p.input_limit, p.input_limit) : u[kTail];
+  const double az_torque = d != nullptr ? d[kAzTorque] : 0.0;
+  const double el_torque = d != nullptr ? d[kElTorque] : 0.0;
+  const T& el = x[kEl];
+  const T& az_rate = x[kAzRate];
+  const T& el_rate = x[kElRate];
+  const T sin_el = sin(el);
+  const T cos_el = cos(el);
+  const RotorMapT<T> main = MainRotor(x[kMainDrive], p);
+  const RotorMapT<T> tail = TailRotor(x[kTailDrive], p);
+  const T j_h = c[kD] * sin_el * sin_el + c[kE] * cos_el * cos_el + c[kG];
+
+  xdot[kAz] = az_rate;
+  xdot[kEl] = el_rate;
+  // Eq. 2.21c with every torque inside the 1/j_h bracket (D5): tail thrust, friction, the
+  // centrifugal coupling, the gyroscopic term and the main rotor's reaction torque.
+  xdot[kAzRate] = (c[kLt] * c[kSf] * tail.thrust * cos_el - c[kKh] * az_rate - (c[kD] - c[kE]) * az_rate * el_rate * sin(2.0 * el) -
+                   c[kJmr] * main.speed_radps * el_rate * sin_el + (c[kJmr] / c[kTmr]) * (u_main - x[kMainDrive]) * main.dspeed_du * cos_el + az_torque) /
+                  j_h;
+  // Eq. 2.21d: main thrust, gravity, friction, centrifugal term, tail rotor's reaction torque.
+  xdot[kElRate] = c[kInvJv] * (c[kLm] * c[kSf] * main.thrust - c[kGravity] * (c[kGravityCos] * cos_el + c[kGravitySin] * sin_el) - c[kKv] * el_rate -
+                               c[kCentrifugal] * az_rate * az_rate * sin(2.0 * el) +
+                               (c[kJtr] / c[kTtr]) * (u_tail - x[kTailDrive]) * tail.dspeed_du + el_torque);
+  xdot[kTailDrive] = (u_tail - x[kTailDrive]) / c[kTtr];
+  xdot[kMainDrive] = (u_main - x[kMainDrive]) / c[kTmr];
+}
 
 /// Eqs. 2.21–2.23 (docs/models.md §1.1); d may be empty. Realtime-safe.
-void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
-                  const TbParams& p, Evaluation mode = kSimulation) noexcept;
+inline void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
+                         const TbParams& p, Evaluation mode = kSimulation) noexcept {
+  DerivativeTBOf(x.data(), u.data(), d.size() > kElTorque ? d.data() : nullptr, xdot.data(), p, CoefficientsOf<double>(p), mode);
+}
 inline void DerivativeTB(std::span<const double> x, std::span<const double> u, std::span<double> xdot, const TbParams& p) noexcept {
   DerivativeTB(x, u, {}, xdot, p);
 }
