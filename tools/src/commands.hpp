@@ -72,6 +72,21 @@ struct ExperimentOptions {
 };
 int RunExperiment(const ExperimentOptions& options);
 
+/// `rotorlab identify DATA... --config DEPLOYMENT --params NAME,...` (docs/identification.md): exit 0,
+/// 1 the estimation failed (not identifiable, the solver failed), 2 bad input (a file, a name).
+struct IdentifyOptions {
+  std::vector<std::string> data, validate;
+  std::string config;
+  std::string params;  ///< comma-separated names of the plant's parameters
+  std::string out;     ///< a [<plant>.nominal] table
+  std::string plot;    ///< a PNG of measured against simulated outputs
+  double segment_s = 2.0;
+  double scale_min = 0.2, scale_max = 5.0;
+  bool json = false;
+  bool quiet = false;
+};
+int RunIdentify(const IdentifyOptions& options);
+
 /// outputs.png (each output against its reference, and its true value if the file has y_true_*)
 /// and inputs.png from a rotorlab CSV (an experiment's data.csv, a `rotorlab record` file), through
 /// gnuplot; the script is kept as DIR/plot.gp. `changes`: when the active controller changed, drawn

@@ -109,6 +109,21 @@ int main(int argc, char** argv) {
   auto* stop = app.add_subcommand("stop", "stop the daemon; the rig goes to its safe output");
   add_command(stop);
 
+  // System identification from recorded runs: no rig, no DDS.
+  rotorlab::tools::IdentifyOptions identify;
+  std::string identify_bounds;
+  auto* identify_cmd = app.add_subcommand("identify", "estimate plant parameters from recorded runs (output error, multiple shooting, Ceres)");
+  identify_cmd->add_option("data", identify.data, "recordings to estimate from: experiment data.csv or `rotorlab record` CSV")->required();
+  identify_cmd->add_option("-c,--config", identify.config, "the deployment whose plant and values to start from")->required();
+  identify_cmd->add_option("--params", identify.params, "parameters to estimate, comma-separated (names of `rotorlab plant info`)")->required();
+  identify_cmd->add_option("--validate", identify.validate, "held-out recordings: the fit without re-estimating the parameters");
+  identify_cmd->add_option("--out", identify.out, "write the estimates as a [<plant>.nominal] table (TOML) a deployment includes");
+  identify_cmd->add_option("--plot", identify.plot, "write a PNG of measured against simulated outputs");
+  identify_cmd->add_option("--segment-s", identify.segment_s, "multiple shooting: segment length [s] (default 2)");
+  identify_cmd->add_option("--scale-bounds", identify_bounds, "LO,HI: each estimate within LO..HI times the deployment's value (default 0.2,5)");
+  identify_cmd->add_flag("--json", identify.json, "print the result as JSON");
+  identify_cmd->add_flag("-q,--quiet", identify.quiet, "no progress lines");
+
   // Controller design reports: no rig, no DDS.
   std::string design_config, design_controller, design_what = "design";
   bool design_json = false;
@@ -217,6 +232,20 @@ int main(int argc, char** argv) {
     }
     if (controller_new_cmd->parsed()) return rotorlab::tools::RunControllerNew(controller_new);
     if (controller_check_cmd->parsed()) return rotorlab::tools::RunControllerCheck(controller_check);
+    if (identify_cmd->parsed()) {
+      if (!identify_bounds.empty()) {
+        const auto comma = identify_bounds.find(',');
+        try {
+          if (comma == std::string::npos) throw std::invalid_argument("no comma");
+          identify.scale_min = std::stod(identify_bounds.substr(0, comma));
+          identify.scale_max = std::stod(identify_bounds.substr(comma + 1));
+        } catch (const std::exception&) {
+          std::fprintf(stderr, "rotorlab identify: --scale-bounds: expected LO,HI (e.g. 0.5,2), got \"%s\"\n", identify_bounds.c_str());
+          return 2;
+        }
+      }
+      return rotorlab::tools::RunIdentify(identify);
+    }
     if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_surface ? "surface" : design_what, design_json);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);
     if (plant_lin->parsed()) return rotorlab::tools::RunPlantLinearize(plant, lin_x, lin_u);
