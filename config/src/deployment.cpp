@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "excitation_tables.hpp"
+#include "includes.hpp"
 #include "section.hpp"
 
 namespace rotorlab::config {
@@ -96,6 +97,14 @@ void ReadSim(Section& top, Deployment& d) {
     t.Finish();
     d.sim.faults.push_back(f);
   }
+  Section truth = sim.Table("truth");
+  Section truth_nominal = truth.Table("nominal");
+  Section truth_scale = truth.Table("scale");
+  d.sim.truth_nominal = truth_nominal.Settings();
+  d.sim.truth_scale = truth_scale.Settings();
+  truth_nominal.Finish();
+  truth_scale.Finish();
+  truth.Finish();
   sim.Finish();
 }
 
@@ -202,10 +211,11 @@ const ControllerConfig* Deployment::FindController(const std::string& name) cons
 }
 
 Deployment ParseDeployment(const std::string& text, const std::string& source_name) {
-  const toml::table root = detail::ParseToml(text, source_name);
+  toml::table root = detail::ParseToml(text, source_name);
   Deployment d;
   d.path = source_name;
-  d.hash = Fnv1a64Hex(text);
+  // The included files' bytes are part of what runs: they count in the hash.
+  d.hash = Fnv1a64Hex(text + detail::MergeIncludes(root, source_name));
   Section top(&root, "", &d.path, 1);
 
   Section rig = top.Table("rig");
@@ -442,6 +452,27 @@ void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const s
       throw ConfigError(d.path, f.line, "sim.faults.channel", "expected an output of " + plant + " (" + names(outputs) + "), got \"" + f.channel + "\"");
     }
   }
+}
+
+PlantSettings SimulatedPlantSettings(const Deployment& d) {
+  PlantSettings out = d.plant;
+  auto set = [](std::vector<Setting>& list, const Setting& s) -> Setting& {
+    for (Setting& existing : list) {
+      if (existing.key == s.key) return existing;
+    }
+    list.push_back(Setting{s.key, 1.0, s.line});
+    return list.back();
+  };
+  for (const Setting& s : d.sim.truth_nominal) set(out.nominal, s) = s;
+  for (const Setting& s : d.sim.truth_scale) {
+    Setting& target = set(out.scale, s);
+    if (std::holds_alternative<double>(target.value) && std::holds_alternative<double>(s.value)) {
+      target.value = std::get<double>(target.value) * std::get<double>(s.value);
+    } else {
+      target = s;  // not a number: the plant refuses it by name
+    }
+  }
+  return out;
 }
 
 ConfigError PlantSettingError(const Deployment& d, const SettingError& e) {

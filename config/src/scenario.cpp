@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "excitation_tables.hpp"
+#include "includes.hpp"
 #include "section.hpp"
 
 namespace rotorlab::config {
@@ -141,6 +142,7 @@ Scenario LoadScenario(const std::string& path) { return ParseScenario(ReadText(p
 
 std::string ExperimentDeployment(const Scenario& s, std::span<const std::string_view> outputs, const std::string& rig_name) {
   toml::table d = ParseToml(ReadText(s.config_path), s.config_path);
+  (void)detail::MergeIncludes(d, s.config_path);  // the derived deployment lives elsewhere: it carries their values
   const toml::table scenario = ParseToml(s.text, s.path);
   const std::string& file = s.config_path;
 
@@ -196,22 +198,24 @@ std::string ExperimentDeployment(const Scenario& s, std::span<const std::string_
   }
 
   const std::string plant = rig["plant"].value_or(std::string("trms"));
+  // [plant.scale] and [plant.nominal] are the simulated rig's truth, not the model the daemon and
+  // the controllers are given: they go to [sim.truth.*], which only rotorlab-sim reads.
   if (const toml::table* factors = scenario["plant"]["scale"].as_table()) {
-    toml::table& scale = SubTable(SubTable(d, plant, file, plant), "scale", file, plant + ".scale");
+    toml::table& scale = SubTable(SubTable(sim, "truth", file, "sim.truth"), "scale", file, "sim.truth.scale");
     for (const auto& [key, node] : *factors) {
       const double existing = NumberOr(scale.get(key.str()), 1.0);
       scale.insert_or_assign(key.str(), existing * NumberOr(&node, 1.0));
     }
   }
-  // [plant.nominal] replaces the deployment's values (the plant checks names and ranges), so that
-  // a scenario can run what no factor reaches: 0, e.g. the quadrotor's ideal motors.
-  // [plant.options] replaces the deployment's plant options (model, inertia_mode, ...).
+  // [plant.nominal] replaces values, so that a scenario can run what no factor reaches: 0, e.g. the
+  // quadrotor's ideal motors. [plant.options] replaces the deployment's plant options (model,
+  // inertia_mode, ...), for the daemon and the simulator alike.
   if (const toml::table* options = scenario["plant"]["options"].as_table()) {
     toml::table& plant_table = SubTable(d, plant, file, plant);
     for (const auto& [key, node] : *options) plant_table.insert_or_assign(key.str(), node);
   }
   if (const toml::table* values = scenario["plant"]["nominal"].as_table()) {
-    toml::table& nominal_table = SubTable(SubTable(d, plant, file, plant), "nominal", file, plant + ".nominal");
+    toml::table& nominal_table = SubTable(SubTable(sim, "truth", file, "sim.truth"), "nominal", file, "sim.truth.nominal");
     for (const auto& [key, node] : *values) nominal_table.insert_or_assign(key.str(), NumberOr(&node, 0.0));
   }
   if (const toml::table* overrides = scenario["controller"]["params"].as_table()) {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "rotorlab/config/error.hpp"
+#include "includes.hpp"
 #include "section.hpp"
 
 namespace rotorlab::config {
@@ -27,6 +28,7 @@ void Merge(toml::table& into, const toml::table& from) {
 
 std::string DeploymentVariant(const std::string& source_path, const std::vector<KeyEdit>& edits, const std::string& append) {
   toml::table root = detail::ParseToml(detail::ReadText(source_path), source_path);
+  (void)detail::MergeIncludes(root, source_path);  // the variant lives elsewhere: it carries their values
   for (const auto& [dotted, value] : edits) {
     toml::table* table = &root;
     std::string rest = dotted;

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <array>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -390,4 +395,37 @@ band_hz = [0.1, 1.0]
   const auto channel = rotorlab::config::testing::ConfigErrorOf([&] { rotorlab::config::CheckAgainstPlant(wrong, 6, outputs, disturbances, inputs); }, "channel");
   EXPECT_EQ(channel.key(), "excitation.channel");
   EXPECT_NE(std::string(channel.what()).find("expected an input of trms (main, tail), got \"rotor\""), std::string::npos) << channel.what();
+}
+
+// include = [...] (issue 22): an identified [<plant>.nominal] joins the deployment's plant table and
+// its hash; a key set twice, another table, or a missing file is refused by file and key.
+TEST(Deployment, IncludesSetThePlantsParameters) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("rotorlab-include-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const char* name, const std::string& text) { std::ofstream(dir / name) << text; };
+  write("identified.toml", "[trms.nominal]\nk_v = 0.0123\nT_mr = 1.15\n");
+  write("rig.toml", "include = [\"identified.toml\"]\n" + std::string(kMinimal) + "[trms.nominal]\nk_h = 0.006\n");
+  const Deployment d = rotorlab::config::LoadDeployment((dir / "rig.toml").string());
+  std::map<std::string, double> nominal;
+  for (const auto& s : d.plant.nominal) nominal[s.key] = std::get<double>(s.value);
+  EXPECT_EQ(nominal.at("k_v"), 0.0123);
+  EXPECT_EQ(nominal.at("T_mr"), 1.15);
+  EXPECT_EQ(nominal.at("k_h"), 0.006);
+  write("plain.toml", std::string(kMinimal) + "[trms.nominal]\nk_h = 0.006\n");
+  EXPECT_NE(d.hash, rotorlab::config::LoadDeployment((dir / "plain.toml").string()).hash);
+  write("identified.toml", "[trms.nominal]\nk_v = 0.0124\nT_mr = 1.15\n");
+  EXPECT_NE(d.hash, rotorlab::config::LoadDeployment((dir / "rig.toml").string()).hash) << "an included file's bytes count in the hash";
+
+  auto error_of = [&](const std::string& include, const std::string& included, const std::string& tables = "") {
+    write("inc.toml", included);
+    write("bad.toml", include + kMinimal + tables);
+    return rotorlab::config::testing::ConfigErrorOf([&] { (void)rotorlab::config::LoadDeployment((dir / "bad.toml").string()); }, included);
+  };
+  const auto twice = error_of("include = [\"inc.toml\"]\n", "[trms.nominal]\nk_v = 0.02\n", "[trms.nominal]\nk_v = 0.01\n");
+  EXPECT_EQ(twice.key(), "trms.nominal.k_v");
+  EXPECT_NE(std::string(twice.what()).find("also set in"), std::string::npos) << twice.what();
+  EXPECT_EQ(error_of("include = [\"inc.toml\"]\n", "[rig]\nname = \"x\"\n").key(), "rig");
+  EXPECT_EQ(error_of("include = [\"inc.toml\"]\n", "[trms.options]\nmodel = \"TA\"\n").key(), "trms.options");
+  EXPECT_EQ(error_of("include = [\"missing.toml\"]\n", "").key(), "include");
+  std::filesystem::remove_all(dir);
 }

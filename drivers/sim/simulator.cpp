@@ -29,7 +29,7 @@ Simulator::Simulator(const config::Deployment& d, uint64_t seed_override)
     : rng_(seed_override != 0 ? seed_override : d.sim.seed),
       period_s_(1.0 / d.sim.rate_hz),
       steps_per_period_(std::max(1, static_cast<int>(std::ceil(period_s_ / d.sim.step_s - 1e-9)))) {
-  plant_ = plants::MakeDeploymentPlant(d);
+  plant_ = plants::MakeSimulatedPlant(d);  // the deployment's plant with [sim.truth] applied
   std::vector<double> safe(plant_->num_inputs()), lo(plant_->num_inputs()), hi(plant_->num_inputs());
   plant_->SafeInput(safe);
   for (size_t i = 0; i < safe.size(); ++i) {

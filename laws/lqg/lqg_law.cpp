@@ -54,7 +54,7 @@ std::unique_ptr<plants::Plant> MakeLqgModel(const LqgConfig& c) {
     p.k_c = c.ta_k_c;
     return std::make_unique<ta::TrmsTA>(p);
   }
-  tb::TbParams p;
+  tb::TbParams p = c.tb;
   p.printed_main_polynomial = c.printed_main_polynomial;
   p.input_limit = c.input_limit;
   return std::make_unique<tb::TrmsTB>(p);

@@ -40,6 +40,9 @@ struct LqgConfig {
   bool printed_main_polynomial = false;   ///< T-B: trim and model with the thesis' printed ω_m
   double input_limit = 1.0;               ///< the rig's |u| limit
   double ta_k_c = -0.2;                   ///< T-A: the tail's reaction coefficient k_c (as the plant's [trms.nominal] k_c)
+  /// T-B: the design model's parameters (the rig's, when the host passes them: plant_parameters);
+  /// input_limit and printed_main_polynomial above override theirs.
+  plants::trms::TbParams tb{};
 };
 
 /// What was synthesized; `rotorlab design` prints it.

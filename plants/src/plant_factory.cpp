@@ -38,7 +38,7 @@ std::vector<ParameterValue> Values(const std::vector<NumberRef>& refs) {
 
 BuiltPlant BuildTrms(const PlantSettings& s) {
   OptionReader options(s);
-  const std::string model = options.String("model", "TB", {"TB", "TA"});
+  const std::string model = options.String("model", std::string(DefaultModel("trms")), {"TB", "TA"});
   if (model == "TA") {
     trms_ta::TaParams p;
     p.input_limit_v = options.Number("input_limit", 2.5, 0.01, 24.0);
@@ -74,7 +74,7 @@ BuiltPlant BuildCe150(const PlantSettings& s) {
     p.az_speed_max_radps = ce150::kReciprocalAzSpeedMaxRadps;
   }
   // The thesis simulated Ch. 4 on eq. 2.16, the model linearized at an operating point, unsaturated.
-  const bool linearized = options.String("model", "nonlinear", {"nonlinear", "linearized"}) == "linearized";
+  const bool linearized = options.String("model", std::string(DefaultModel("ce150")), {"nonlinear", "linearized"}) == "linearized";
   const double linearize_at = options.Number("linearize_at", 0.0, 0.0, kPi);
   ReadStops(options, p);
   options.Finish();
@@ -103,6 +103,12 @@ BuiltPlant Build(std::string_view name, const PlantSettings& settings) {
 }
 
 }  // namespace
+
+std::string_view DefaultModel(std::string_view plant) noexcept {
+  if (plant == "trms") return "TB";
+  if (plant == "ce150") return "nonlinear";
+  return "";
+}
 
 std::vector<std::string_view> KnownPlants() { return {"trms", "ce150", "quadrotor"}; }
 

@@ -1,10 +1,15 @@
 #include "rotorlab/host/plugin_host.hpp"
 
+#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plugin.hpp"
+
 #include <dlfcn.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <variant>
 #include <array>
 #include <atomic>
 #include <filesystem>
@@ -57,6 +62,19 @@ RigShape RigShapeOf(const config::Deployment& deployment, const plants::Plant& p
   rig.n_y = rig.n_r = static_cast<uint32_t>(plant.num_outputs());
   rig.n_u = static_cast<uint32_t>(plant.num_inputs());
   rig.period_s = 1.0 / deployment.executive.rate_hz;
+  {
+    std::string text = "plant=" + deployment.rig.plant + ";model=";
+    for (const Setting& o : deployment.plant.options) {
+      if (o.key == "model" && std::holds_alternative<std::string>(o.value)) text += std::get<std::string>(o.value);
+    }
+    if (text.back() == '=') text += plants::DefaultModel(deployment.rig.plant);
+    for (const auto& p : plants::BuildPlant(deployment.rig.plant, deployment.plant).parameters) {
+      char value[40];
+      std::snprintf(value, sizeof value, "%.17g", p.value);
+      text += ";" + p.name + "=" + value;
+    }
+    rig.plant_parameters = text;
+  }
   for (size_t i = 0; i < plant.num_inputs(); ++i) {
     rig.u_min.push_back(plant.input_min(i));
     rig.u_max.push_back(plant.input_max(i));
@@ -179,7 +197,8 @@ ControllerInstance::ControllerInstance(std::shared_ptr<PluginLibrary> library, c
   std::array<char, 512> err{};
   instance_ = table_->create(&info, err.data(), err.size());
   if (instance_ == nullptr) throw std::runtime_error("controller '" + config.name + "': create failed: " + err.data());
-  const std::vector<rl_param> abi = ToAbi(params_);
+  const std::vector<Setting> given = WithPlantParameters(params_);
+  const std::vector<rl_param> abi = ToAbi(given);
   const rl_status st = table_->configure(instance_, abi.data(), abi.size(), err.data(), err.size());
   if (st != RL_OK) {
     table_->destroy(instance_);
@@ -208,9 +227,24 @@ std::string ControllerInstance::Describe(const std::string& what) const {
   return out;
 }
 
+std::vector<Setting> ControllerInstance::WithPlantParameters(const std::vector<Setting>& params) const {
+  const bool declared = std::any_of(table_->schema, table_->schema + table_->n_schema,
+                                    [](const rl_param_schema& d) { return std::string(d.key) == plugin::kPlantParametersKey; });
+  std::vector<Setting> out = params;
+  for (const Setting& s : params) {
+    if (s.key == plugin::kPlantParametersKey) {
+      throw std::runtime_error("controller '" + name_ + "': '" + plugin::kPlantParametersKey +
+                               "' is set by rotorlab from the plant table ([<plant>.nominal], [<plant>.scale], include), not in [controllers." + name_ + ".params]");
+    }
+  }
+  if (declared && table_->schema != nullptr) out.push_back(Setting{plugin::kPlantParametersKey, rig_.plant_parameters, 0});
+  return out;
+}
+
 rl_param_block* ControllerInstance::PrepareParams(const std::vector<Setting>& params) {
   if (table_->prepare_params == nullptr) throw std::runtime_error("controller '" + name_ + "' (plugin " + plugin_ + ") does not take live parameters");
-  const std::vector<rl_param> abi = ToAbi(params);
+  const std::vector<Setting> given = WithPlantParameters(params);
+  const std::vector<rl_param> abi = ToAbi(given);
   std::array<char, 512> err{};
   rl_param_block* block = table_->prepare_params(instance_, abi.data(), abi.size(), err.data(), err.size());
   if (block == nullptr) throw std::runtime_error("controller '" + name_ + "': parameters refused: " + err.data());

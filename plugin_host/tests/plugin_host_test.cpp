@@ -1,6 +1,7 @@
 // Plugin loading without a rig: name rules, the copy-before-dlopen cache, and every shipped
 // plugin's schema against what its configure accepts (a schema that lies is a bug).
 #include "rotorlab/host/plugin_host.hpp"
+#include "rotorlab/plugin.hpp"
 
 #include <gtest/gtest.h>
 
@@ -100,6 +101,16 @@ TEST(PluginHost, EveryShippedSchemaIsWhatConfigureAccepts) {
     for (size_t i = 0; i < t.n_schema; ++i) {
       const rl_param_schema& s = t.schema[i];
       const std::string what = plugin + "." + s.key;
+      if (std::string(s.key) == rotorlab::plugin::kPlantParametersKey) {
+        // Reserved: the host sets it from the plant table, a deployment may not.
+        try {
+          ControllerInstance refused(library, *rig, Config(plugin, {Setting{s.key, std::string("plant=trms"), 1}}));
+          ADD_FAILURE() << what << ": a deployment set the host's plant parameters";
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("is set by rotorlab from the plant table"), std::string::npos) << e.what();
+        }
+        continue;
+      }
       Setting good{s.key, 0.0, 1};
       std::vector<Setting> bads;
       auto bad = [&](decltype(Setting::value) v) { bads.push_back({s.key, std::move(v), 1}); };

@@ -26,6 +26,8 @@ constexpr rl_param_schema kSchema[] = {
     {"q_integral", RL_PARAM_NUMBERS, "", 0, 1e9, 10, nullptr, nullptr, "diag(Q) of the two integrators"},
     {"k_c", RL_PARAM_NUMBER, "", -10, 10, -0.2, nullptr, nullptr, "T-A: the tail's reaction coefficient the design model has (match [trms.nominal] k_c)"},
     {"printed_main_polynomial", RL_PARAM_BOOL, "", 0, 0, 0, nullptr, nullptr, "T-B: the thesis' printed omega_m"},
+    {rotorlab::plugin::kPlantParametersKey, RL_PARAM_STRING, "", 0, 0, 0, "", nullptr,
+     "set by rotorlab: the rig's plant parameters; a T-B design model takes them (identified values reach the design)"},
 };
 
 class LqgPlugin final : public rotorlab::plugin::TwoAxisController<LqgLaw, LqgConfig> {
@@ -53,6 +55,11 @@ class LqgPlugin final : public rotorlab::plugin::TwoAxisController<LqgLaw, LqgCo
     c.q_integral = p.Numbers("q_integral", {10.0, 10.0}, 2);
     c.printed_main_polynomial = p.Bool("printed_main_polynomial");
     c.ta_k_c = p.Number("k_c");
+    // A T-B design on a T-B rig is designed on the rig's own values ([trms.nominal], include).
+    std::vector<rotorlab::plugin::NamedValue> values;
+    for (const auto& ref : rotorlab::plants::trms::ParameterRefs(c.tb)) values.push_back({ref.name.data(), ref.value});
+    (void)rotorlab::plugin::ApplyPlantParameters(p.Text(rotorlab::plugin::kPlantParametersKey), "trms",
+                                                 c.model == rotorlab::laws::TrmsModel::kTA ? "TA" : "TB", values);
     c.input_limit = std::min(std::abs(rig().u_min[0]), std::abs(rig().u_max[0]));
     return c;  // LqgLaw's constructor synthesizes; a failed synthesis throws and is reported
   }

@@ -318,6 +318,7 @@ int RunExperiment(const ExperimentOptions& options) {
   std::ofstream(deployment_path) << config::ExperimentDeployment(sc, outputs, rig_name);
   const config::Deployment d = config::LoadDeployment(deployment_path);
   const auto plant = plants::MakeDeploymentPlant(d);
+  (void)plants::MakeSimulatedPlant(d);  // the truth the simulator will run ([sim.truth]): refused here, not after start
   // The envelope in effect, as the daemon derives it (the plant's stops when the file sets none).
   config::Deployment resolved = d;
   plants::DefaultEnvelope(resolved, *plant);

@@ -148,6 +148,10 @@ struct SimConfig {
   std::vector<SensorChannelConfig> sensors;
   std::vector<DisturbanceConfig> disturbances;
   std::vector<SensorFaultConfig> faults;
+  /// [sim.truth.nominal] and [sim.truth.scale]: the plant rotorlab-sim simulates differs from the
+  /// deployment's plant table (the model the daemon and the controllers are given) by these:
+  /// values replaced, factors multiplied. What `rotorlab experiment` puts a scenario's [plant.*] in.
+  std::vector<Setting> truth_nominal, truth_scale;
   int line = 0;
 };
 
@@ -245,6 +249,10 @@ struct Deployment {
 
   [[nodiscard]] const ControllerConfig* FindController(const std::string& name) const noexcept;
 };
+
+/// The plant table rotorlab-sim builds its plant from: the deployment's, with [sim.truth.nominal]
+/// replacing values and [sim.truth.scale] multiplying factors. Not realtime-safe.
+PlantSettings SimulatedPlantSettings(const Deployment& d);
 
 /// Checks what only the plant knows: reference and initial_state lengths, sensor channel,
 /// disturbance and excitation channel names. @throws ConfigError.

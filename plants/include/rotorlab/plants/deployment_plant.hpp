@@ -25,6 +25,17 @@ inline std::unique_ptr<Plant> MakeDeploymentPlant(const config::Deployment& d) {
   return plant;
 }
 
+/// The plant rotorlab-sim simulates: the deployment's with [sim.truth] applied
+/// (config::SimulatedPlantSettings); a refused truth setting names its sim.truth key.
+/// @throws config::ConfigError.
+inline std::unique_ptr<Plant> MakeSimulatedPlant(const config::Deployment& d) {
+  if (d.sim.truth_nominal.empty() && d.sim.truth_scale.empty()) return MakeDeploymentPlant(d);
+  config::Deployment truth = d;
+  truth.plant = config::SimulatedPlantSettings(d);
+  truth.plant.table = "sim.truth (on [" + d.plant.table + "])";
+  return MakeDeploymentPlant(truth);
+}
+
 /// The margin the default envelope keeps inside each mechanical stop: this fraction of its span.
 inline constexpr double kEnvelopeMarginOfSpan = 0.05;
 

@@ -14,6 +14,10 @@ namespace rotorlab::plants {
 /// The plant names MakePlant knows.
 std::vector<std::string_view> KnownPlants();
 
+/// The `model` option's default for a plant ("TB" for the TRMS, "nonlinear" for the CE-150; "" for a
+/// plant without the option). Realtime-safe.
+std::string_view DefaultModel(std::string_view plant) noexcept;
+
 /// @throws std::invalid_argument for an unknown plant name, SettingError for a bad setting.
 std::unique_ptr<Plant> MakePlant(std::string_view name, const PlantSettings& settings = {});
 

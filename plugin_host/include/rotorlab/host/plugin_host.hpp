@@ -29,6 +29,9 @@ struct RigShape {
   uint32_t n_y = 0, n_r = 0, n_u = 0;
   double period_s = 0.001;
   std::vector<double> u_min, u_max;
+  /// The plant's parameters for a plugin that declares plugin::kPlantParametersKey:
+  /// "plant=trms;model=TB;l_m=0.236;...", after the deployment's nominal, scale and includes.
+  std::string plant_parameters;
 };
 
 /// The rig as the deployment's plant defines it (outputs, references and inputs, their limits,
@@ -111,6 +114,9 @@ class ControllerInstance {
   /// Non-RT. Validate and prepare a complete parameter set. @throws std::runtime_error with the
   /// plugin's reason (or "does not take live parameters").
   rl_param_block* PrepareParams(const std::vector<Setting>& params);
+  /// `params` and, if the plugin declares plugin::kPlantParametersKey, the rig's plant parameters.
+  /// @throws std::runtime_error if `params` sets that key itself.
+  [[nodiscard]] std::vector<Setting> WithPlantParameters(const std::vector<Setting>& params) const;
   /// RT. Exchange parameters with the block (applying it again rolls back).
   void ApplyParams(rl_param_block* block, const rl_seed& seed) noexcept { table_->apply_params(instance_, block, &seed); }
   /// Non-RT. Nothing for a quarantined instance (the block is leaked with it).

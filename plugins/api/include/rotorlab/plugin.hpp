@@ -36,6 +36,52 @@ class ParamError : public std::runtime_error {
 /// which `rotorlab params` shows): the one-argument accessors take the default, the range, the
 /// unit and the choices from there, so the reader and the checks cannot drift from what users
 /// are shown. The explicit forms remain for plugins without a schema.
+/// The reserved parameter a model-based plugin declares (RL_PARAM_STRING, free text) to be given
+/// the deployment's plant parameters by the host (docs/plugins.md, "The plant's parameters"): a
+/// deployment cannot set it. The text is "plant=NAME;model=NAME;KEY=VALUE;...", every numeric
+/// parameter of the rig's plant after its [<plant>.nominal], [<plant>.scale] and includes.
+inline constexpr const char* kPlantParametersKey = "plant_parameters";
+
+struct NamedValue {
+  const char* name;
+  double* value;
+};
+
+/// Sets each of `values` that `text` (kPlantParametersKey's) names, if its plant and model are
+/// `plant` and `model` (the model a plugin designs on may be another one than the rig's: then it
+/// keeps its own values). True if they matched. @throws ParamError for a malformed text.
+inline bool ApplyPlantParameters(const std::string& text, const std::string& plant, const std::string& model, std::span<const NamedValue> values) {
+  if (text.empty()) return false;
+  std::string got_plant, got_model;
+  std::vector<std::pair<std::string, double>> numbers;
+  for (size_t start = 0; start <= text.size();) {
+    const size_t semi = text.find(';', start);
+    const std::string item = text.substr(start, semi == std::string::npos ? std::string::npos : semi - start);
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) throw ParamError(std::string("parameter '") + kPlantParametersKey + "': malformed entry '" + item + "'");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (key == "plant") {
+      got_plant = value;
+    } else if (key == "model") {
+      got_model = value;
+    } else {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !std::isfinite(v)) throw ParamError(std::string("parameter '") + kPlantParametersKey + "': '" + item + "' is not a number");
+      numbers.emplace_back(key, v);
+    }
+    if (semi == std::string::npos) break;
+    start = semi + 1;
+  }
+  if (got_plant != plant || got_model != model) return false;
+  for (const NamedValue& nv : values) {
+    for (const auto& [key, v] : numbers) {
+      if (key == nv.name) *nv.value = v;
+    }
+  }
+  return true;
+}
+
 class ParamSet {
  public:
   ParamSet(const rl_param* params, size_t count, std::span<const rl_param_schema> schema = {})
@@ -111,6 +157,14 @@ class ParamSet {
       for (const auto& c : choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
       throw ParamError(std::string("parameter '") + key + "': expected one of " + list);
     }
+    return p->text;
+  }
+  /// The declared free-text string `key` (no choices in the schema), or its declared default.
+  std::string Text(const char* key) {
+    const rl_param_schema& d = Declared(key, RL_PARAM_STRING);
+    const rl_param* p = Find(key);
+    if (p == nullptr) return d.default_text != nullptr ? d.default_text : "";
+    if (p->kind != RL_PARAM_STRING) throw ParamError(std::string("parameter '") + key + "': expected a string");
     return p->text;
   }
   /// @throws ParamError naming the first parameter no Number/Bool/String call asked for.
