@@ -83,8 +83,11 @@ controller = "pid"
   EXPECT_DOUBLE_EQ(d.sim.sensors[1].noise_std, 0.02);
   ASSERT_EQ(d.sim.disturbances.size(), 1U);
   EXPECT_EQ(d.sim.disturbances[0].input, "el_torque_nm");
-  ASSERT_EQ(d.plant.scale.size(), 1U);
-  EXPECT_DOUBLE_EQ(std::get<double>(d.plant.scale[0].value), 1.2);
+  // [plant.scale] is the simulated rig's truth: only the simulator's plant table has it.
+  EXPECT_TRUE(d.plant.scale.empty());
+  ASSERT_EQ(d.sim.truth_scale.size(), 1U);
+  EXPECT_DOUBLE_EQ(std::get<double>(d.sim.truth_scale[0].value), 1.2);
+  EXPECT_DOUBLE_EQ(std::get<double>(rotorlab::config::SimulatedPlantSettings(d).scale[0].value), 1.2);
   ASSERT_EQ(d.schedule.size(), 3U);
   EXPECT_DOUBLE_EQ(d.schedule[1].t_s, 10.0);
   EXPECT_DOUBLE_EQ(d.schedule[1].ramp_s, 1.0);
@@ -137,11 +140,13 @@ double ValueOf(const std::vector<rotorlab::Setting>& settings, const std::string
 }
 }  // namespace
 
-TEST(Scenario, NominalValuesReplaceTheDeployments) {
+TEST(Scenario, NominalValuesReplaceTheDeploymentsInTheSimulatorOnly) {
   const auto d = DerivedFrom("[rig]\nname = \"b\"\ncontroller = \"pid\"\n[trms.nominal]\nk_v = 0.01\nk_h = 0.005\n[controllers.pid]\nplugin = \"trms_pid\"\n",
                              "[plant.nominal]\nk_v = 0\n");
-  EXPECT_DOUBLE_EQ(ValueOf(d.plant.nominal, "k_v"), 0.0);    // replaced, even by what no factor reaches
-  EXPECT_DOUBLE_EQ(ValueOf(d.plant.nominal, "k_h"), 0.005);  // kept
+  const auto simulated = rotorlab::config::SimulatedPlantSettings(d);
+  EXPECT_DOUBLE_EQ(ValueOf(simulated.nominal, "k_v"), 0.0);    // replaced, even by what no factor reaches
+  EXPECT_DOUBLE_EQ(ValueOf(simulated.nominal, "k_h"), 0.005);  // kept
+  EXPECT_DOUBLE_EQ(ValueOf(d.plant.nominal, "k_v"), 0.01) << "the daemon's and the controllers' model is the deployment's";
 }
 
 TEST(Scenario, OptionsReplaceTheDeployments) {
@@ -151,9 +156,11 @@ TEST(Scenario, OptionsReplaceTheDeployments) {
   EXPECT_EQ(std::get<std::string>(d.plant.options[0].value), "TA");
 }
 
-TEST(Scenario, ScaleFactorsMultiplyTheDeployments) {
+TEST(Scenario, ScaleFactorsMultiplyTheDeploymentsInTheSimulatorOnly) {
   const auto d = DerivedFrom("[rig]\nname = \"b\"\ncontroller = \"pid\"\n[trms.scale]\nk_v = 2.0\n[controllers.pid]\nplugin = \"trms_pid\"\n",
                              "[plant.scale]\nk_v = 1.5\nk_h = 0.5\n");
-  EXPECT_DOUBLE_EQ(ValueOf(d.plant.scale, "k_v"), 3.0);
-  EXPECT_DOUBLE_EQ(ValueOf(d.plant.scale, "k_h"), 0.5);
+  const auto simulated = rotorlab::config::SimulatedPlantSettings(d);
+  EXPECT_DOUBLE_EQ(ValueOf(simulated.scale, "k_v"), 3.0);
+  EXPECT_DOUBLE_EQ(ValueOf(simulated.scale, "k_h"), 0.5);
+  EXPECT_DOUBLE_EQ(ValueOf(d.plant.scale, "k_v"), 2.0) << "the daemon's and the controllers' model is the deployment's";
 }
