@@ -454,6 +454,25 @@ void CheckAgainstPlant(const Deployment& d, size_t num_states, std::span<const s
   }
 }
 
+std::vector<ExcitationConfig> ParseExcitation(const std::string& text, const std::string& source, double rate_hz) {
+  const toml::table root = detail::ParseToml(text, source);
+  Section top(&root, "", &source, 1);
+  std::vector<ExcitationConfig> entries = detail::ReadExcitationEntries(top);
+  top.Finish();  // only [[excitation]]
+  detail::CheckExcitationAtRate(entries, rate_hz, source);
+  return entries;
+}
+
+std::string ExcitationText(const std::vector<ExcitationConfig>& entries) {
+  toml::table root;
+  toml::array list;
+  for (const auto& e : entries) list.push_back(detail::ExcitationTable(e));
+  if (!list.empty()) root.insert("excitation", std::move(list));
+  std::ostringstream out;
+  out << toml::toml_formatter(root, toml::toml_formatter::default_flags & ~toml::format_flags::indentation);
+  return out.str();
+}
+
 PlantSettings SimulatedPlantSettings(const Deployment& d) {
   PlantSettings out = d.plant;
   auto set = [](std::vector<Setting>& list, const Setting& s) -> Setting& {

@@ -3,11 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <filesystem>
 #include <thread>
 
 #include "rotorlab/common/json.hpp"
+#include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::daemon {
 namespace {
@@ -80,7 +82,9 @@ std::string PreflightJson(const PreflightVerdict& v) {
 CommandService::CommandService(const config::Deployment& deployment, ControllerStore& store, ControllerNames& names, RtMailbox& mailbox,
                                RtEventQueue& events, EventLog& log, const LoopStats& stats, const std::atomic<bool>& stopping, const LatestState& latest)
     : config_(deployment), store_(store), names_(names), mailbox_(mailbox), events_(events), log_(log), stats_(stats), stopping_(stopping), latest_(latest),
-      deployment_path_(std::filesystem::absolute(deployment.path).string()) {}
+      deployment_path_(std::filesystem::absolute(deployment.path).string()) {
+  for (auto name : plants::MakeDeploymentPlant(deployment)->input_names()) input_names_.emplace_back(name);
+}
 
 FaultView CommandService::fault_view() const {
   std::lock_guard lock(fault_mutex_);
@@ -168,8 +172,46 @@ protocol::CommandOutcome CommandService::Submit(const Request& req) {
     case Verb::kShadow: return SwapOrShadow(req);
     case Verb::kParams:
     case Verb::kParamsRollback: return Params(req);
+    case Verb::kExcite: return Excite(req);
   }
   return protocol::UnknownVerb("?");  // not reached: every Verb has its case
+}
+
+protocol::CommandOutcome CommandService::Excite(const Request& req) {
+  std::vector<config::ExcitationConfig> entries;
+  std::unique_ptr<ExcitationSchedule> schedule;
+  try {
+    entries = config::ParseExcitation(req.text, "the excite command", config_.executive.rate_hz);
+    std::vector<std::string_view> inputs(input_names_.begin(), input_names_.end());
+    for (const auto& e : entries) {
+      if (std::find(inputs.begin(), inputs.end(), e.channel) == inputs.end()) {
+        std::string known;
+        for (auto n : inputs) known += (known.empty() ? "" : ", ") + std::string(n);
+        return {CommandResult::kInvalid, "excitation channel '" + e.channel + "' is not an input of " + config_.rig.plant + " (" + known + ")", 0, ""};
+      }
+    }
+    schedule = std::make_unique<ExcitationSchedule>(entries, inputs, config_.executive.rate_hz);
+  } catch (const std::exception& e) {
+    return {CommandResult::kInvalid, e.what(), 0, ""};
+  }
+  RtRequest msg;
+  msg.kind = RtRequest::Kind::kExcite;
+  msg.excitation = schedule.get();
+  RtReply reply;
+  auto out = PostAndWait(msg, 0.0, &reply);
+  if (out.result != CommandResult::kOk) return out;  // not applied: the RT thread never saw it
+  // The RT thread runs `schedule` from now on: the one it ran before is unreachable, and goes.
+  excitation_ = std::move(schedule);
+  std::string what;
+  for (const auto& e : entries) {
+    char line[160];
+    std::snprintf(line, sizeof line, "%s%s on '%s' from %g s for %g s (amplitude %g%s)", what.empty() ? "" : "; ", control::ExcitationKindName(e.signal.kind),
+                  e.channel.c_str(), e.t_s, e.signal.duration_s, e.signal.amplitude, e.open_loop ? ", open loop" : "");
+    what += line;
+  }
+  out.message = entries.empty() ? "excitation cancelled" : "excitation from cycle " + std::to_string(out.effective_cycle) + ": " + what;
+  log_.Report(Severity::kInfo, "excite", out.effective_cycle, out.message);
+  return out;
 }
 
 protocol::CommandOutcome CommandService::TimingReset(const Request&) {

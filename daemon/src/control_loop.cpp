@@ -19,7 +19,7 @@ ControlLoop::ControlLoop(const host::RigShape& rig, LoopSettings settings, Senso
       supervisor_(supervisor),
       engine_(engine),
       requests_(requests),
-      excitation_(excitation),
+      excitation_(&excitation),
       events_(events),
       out_(outputs),
       reference_(reference, rig.n_r) {
@@ -76,6 +76,12 @@ void ControlLoop::Serve(uint64_t cycle) noexcept {
       return;
     case RtRequest::Kind::kReference:
       reference_.Set(cycle, request.values, std::min(request.n_values, rig_.n_r), static_cast<uint64_t>(std::llround(request.ramp_s * settings_.rate_hz)));
+      requests_.Answer(cycle, reply);
+      return;
+    case RtRequest::Kind::kExcite:
+      // From this cycle on, the command's entries instead of whatever excited before.
+      excitation_ = request.excitation;
+      excitation_base_ = cycle - 1;
       requests_.Answer(cycle, reply);
       return;
     case RtRequest::Kind::kSwap:
@@ -148,7 +154,7 @@ void ControlLoop::RunWith(Clock& clock, int64_t period_ns, int64_t start_ns, con
         safety = Safety::kFault;
         std::copy_n(safe_u_, n_u, u);
       } else {
-        (void)excitation_.Apply(cycle, u);
+        (void)excitation_->Apply(cycle - excitation_base_, u);
       }
     }
     // A fault latched this cycle (by the sensor check or the controller's): to the event log.

@@ -75,6 +75,7 @@ void SwapEngine::Begin(uint64_t cycle, const RtRequest& request, bool sensor_fre
       return;
     case Kind::kTimingReset:
     case Kind::kReference:
+    case Kind::kExcite:
       return;  // the control loop's own (not sent here)
   }
 }

@@ -127,9 +127,16 @@ std::optional<CommandOutcome> ValidateCommand(const CommandRequest& req, const c
       return Refuse(CommandResult::kInvalid, "shadow cycles must be 1..600 s worth of cycles (0 for a swap without shadow)");
     }
   }
-  if (verb.text && !req.replace_params) {
+  if (verb.text == TextKind::kKeyValues && !req.replace_params) {
     try {
       (void)ParseSets(req.text);
+    } catch (const std::exception& e) {
+      return Refuse(CommandResult::kInvalid, e.what());
+    }
+  }
+  if (verb.text == TextKind::kExcitation) {
+    try {
+      (void)config::ParseExcitation(req.text, "the excite command", d.executive.rate_hz);
     } catch (const std::exception& e) {
       return Refuse(CommandResult::kInvalid, e.what());
     }

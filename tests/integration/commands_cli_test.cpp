@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "child_process.hpp"
@@ -93,6 +96,54 @@ TEST(CommandsCli, EveryVerbAppliesOrSaysWhyNot) {
       << status.out;
   EXPECT_NE(status.out.find("\"envelope\":\"az[rad] [-2.25, 2.25], el[rad] [-1.44226, 0.87146] (mechanical stops less a margin); rate az[rad] <= 15/s, el[rad] <= 6/s over 20 ms (the plant's speed bounds)\""), std::string::npos) << status.out;
   EXPECT_EQ(cli({"reset"}).rc, 0);
+
+  // excite (issue 22): an open-loop PRBS on the tail around 0.02 reaches the rig from the cycle the
+  // command names; the recorded input takes the signal's two levels. Refusals by the daemon (a
+  // channel, a band past half the rate) exit 4 with the reason; a malformed file is the CLI's (2).
+  auto write = [&](const char* name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  const std::string entry = "[[excitation]]\nchannel = \"tail\"\nsignal = \"prbs\"\namplitude = 0.05\nt = 0.5\nduration_s = 6.0\nseed = 3\n";
+  const auto excited = cli({"excite", write("excite.toml", entry + "band_hz = 20\nopen_loop = true\ntrim = 0.02\n")});
+  EXPECT_EQ(excited.rc, 0) << excited.err;
+  EXPECT_NE(excited.out.find("excitation from cycle"), std::string::npos) << excited.out;
+  EXPECT_NE(excited.out.find("prbs on 'tail' from 0.5 s for 6 s (amplitude 0.05, open loop)"), std::string::npos) << excited.out;
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  const auto recorded = cli({"record", "--out", dir + "/excited.csv", "--seconds", "2"});
+  ASSERT_EQ(recorded.rc == 0 || recorded.rc == 5, true) << recorded.err;  // 5: some samples lost (best effort)
+  std::ifstream csv(dir + "/excited.csv");
+  std::string line;
+  std::getline(csv, line);
+  size_t column = 0, at = 0;
+  for (size_t comma = 0; (comma = line.find(',', at)) != std::string::npos || at < line.size(); at = comma + 1, ++column) {
+    if (line.substr(at, line.find('[', at) - at).rfind("u_tail", 0) == 0) break;
+    if (comma == std::string::npos) break;
+  }
+  size_t rows = 0, at_levels = 0;
+  while (std::getline(csv, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (size_t i = 0; i <= column && std::getline(cells, cell, ','); ++i) {
+    }
+    const double u_tail = std::stod(cell);
+    ++rows;
+    at_levels += std::abs(std::abs(u_tail - 0.02) - 0.05) < 1e-9 ? 1 : 0;
+  }
+  EXPECT_GT(rows, 100U);
+  EXPECT_EQ(at_levels, rows) << "every recorded tail input is 0.02 ± 0.05 while the open-loop PRBS runs";
+  const auto rotor = cli({"excite", write("rotor.toml", "[[excitation]]\nchannel = \"rotor\"\nsignal = \"prbs\"\namplitude = 0.05\nduration_s = 1\nband_hz = 2\n")});
+  EXPECT_EQ(rotor.rc, 4);
+  EXPECT_NE(rotor.err.find("excitation channel 'rotor' is not an input of trms (main, tail)"), std::string::npos) << rotor.err;
+  const auto fast = cli({"excite", write("fast.toml", entry + "band_hz = 600\n")});
+  EXPECT_EQ(fast.rc, 4);
+  EXPECT_NE(fast.err.find("half the rate"), std::string::npos) << fast.err;
+  const auto malformed = cli({"excite", write("bad.toml", entry + "band_hz = 2\nwhen = 3\n")});
+  EXPECT_EQ(malformed.rc, 2);
+  EXPECT_NE(malformed.err.find("excitation[0].when"), std::string::npos) << malformed.err;
+  const auto cancelled = cli({"excite", "--cancel"});
+  EXPECT_EQ(cancelled.rc, 0) << cancelled.err;
+  EXPECT_NE(cancelled.out.find("excitation cancelled"), std::string::npos) << cancelled.out;
 
   // A command to another rig on the same domain is not sent to this one's reader: the client
   // waits for the endpoints of the rig it addresses (on a domain with two rigs, the other's

@@ -189,10 +189,7 @@ int RunIdentify(const IdentifyOptions& options) {
     if (!(est.scale_min > 0.0 && est.scale_min < 1.0 && est.scale_max > 1.0)) {
       throw std::invalid_argument("--scale-bounds: expected LO,HI with 0 < LO < 1 < HI");
     }
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "rotorlab identify: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // a refused deployment (ConfigError), a file, a bound
     std::fprintf(stderr, "rotorlab identify: %s\n", e.what());
     return 2;
   }

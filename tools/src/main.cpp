@@ -2,8 +2,11 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "commands.hpp"
+#include "rotorlab/config/deployment.hpp"
 #include "rotorlab/config/error.hpp"
 
 int main(int argc, char** argv) {
@@ -104,6 +107,12 @@ int main(int argc, char** argv) {
   params->add_option("controller", cmd.target, "default: the active controller");
   params->add_option("--set", param_sets, "key=value; repeatable; applied together at one cycle boundary");
   params->add_flag("--rollback", param_rollback, "restore the previous parameter version");
+  std::string excite_file;
+  bool excite_cancel = false;
+  auto* excite = app.add_subcommand("excite", "apply [[excitation]] entries from a file to the running rig (docs/identification.md)");
+  add_command(excite);
+  excite->add_option("file", excite_file, "TOML with [[excitation]] tables; t counts from when the rig applies them");
+  excite->add_flag("--cancel", excite_cancel, "stop any excitation now (also the deployment's)");
   auto* reset = app.add_subcommand("reset", "clear latched faults; the controller restarts bumplessly");
   add_command(reset);
   auto* stop = app.add_subcommand("stop", "stop the daemon; the rig goes to its safe output");
@@ -224,6 +233,29 @@ int main(int argc, char** argv) {
     }
     if (stop->parsed()) {
       cmd.verb = rotorlab::protocol::Verb::kStop;
+      return rotorlab::tools::RunCommand(connect, cmd);
+    }
+    if (excite->parsed()) {
+      if (excite_cancel == !excite_file.empty()) {
+        std::fprintf(stderr, "rotorlab excite: give a FILE of [[excitation]] entries, or --cancel\n");
+        return 2;
+      }
+      cmd.verb = rotorlab::protocol::Verb::kExcite;
+      if (!excite_cancel) {
+        std::ifstream in(excite_file);
+        if (!in) {
+          std::fprintf(stderr, "rotorlab excite: cannot read %s\n", excite_file.c_str());
+          return 2;
+        }
+        std::stringstream text;
+        text << in.rdbuf();
+        // Checked here by the file's lines (any rate: the rig checks its own), sent compact.
+        cmd.text = rotorlab::config::ExcitationText(rotorlab::config::ParseExcitation(text.str(), excite_file, 1e9));
+        if (cmd.text.empty()) {
+          std::fprintf(stderr, "rotorlab excite: %s has no [[excitation]] entry (--cancel stops an excitation)\n", excite_file.c_str());
+          return 2;
+        }
+      }
       return rotorlab::tools::RunCommand(connect, cmd);
     }
     if (exp->parsed()) {

@@ -250,6 +250,13 @@ struct Deployment {
   [[nodiscard]] const ControllerConfig* FindController(const std::string& name) const noexcept;
 };
 
+/// [[excitation]] tables from TOML text (the excite command's, `rotorlab excite FILE`), checked
+/// as a deployment's are at `rate_hz` (channels are the plant's to check). @throws ConfigError
+/// naming `source` and the line.
+std::vector<ExcitationConfig> ParseExcitation(const std::string& text, const std::string& source, double rate_hz);
+/// The entries as TOML text ParseExcitation reads back (compact: what `rotorlab excite` sends).
+std::string ExcitationText(const std::vector<ExcitationConfig>& entries);
+
 /// The plant table rotorlab-sim builds its plant from: the deployment's, with [sim.truth.nominal]
 /// replacing values and [sim.truth.scale] multiplying factors. Not realtime-safe.
 PlantSettings SimulatedPlantSettings(const Deployment& d);

@@ -18,6 +18,7 @@
 #include "rotorlab/daemon/controller_store.hpp"
 #include "rotorlab/daemon/event_log.hpp"
 #include "rotorlab/daemon/latest_state.hpp"
+#include "rotorlab/daemon/excitation_schedule.hpp"
 #include "rotorlab/daemon/rt_messages.hpp"
 #include "rotorlab/daemon/swap_preflight.hpp"
 #include "rotorlab/daemon/telemetry.hpp"
@@ -66,6 +67,7 @@ class CommandService {
   /// A candidate's check before it is loaded ([swap] preflight), logged. @throws std::runtime_error (no plugin file).
   PreflightVerdict Preflight(const config::ControllerConfig& cfg);
   Outcome Params(const Request& req);
+  Outcome Excite(const Request& req);
 
   const config::Deployment& config_;
   ControllerStore& store_;
@@ -84,6 +86,10 @@ class CommandService {
   mutable std::mutex fault_mutex_;
   FaultView fault_;
   uint64_t events_dropped_reported_ = 0;
+  std::vector<std::string> input_names_;  // the plant's, for the excite command's channels
+  // The last excite command's schedule, which the RT thread runs; replaced only after the RT thread
+  // has moved to the next one, so never freed while it may read it.
+  std::unique_ptr<ExcitationSchedule> excitation_;
 };
 
 }  // namespace rotorlab::daemon

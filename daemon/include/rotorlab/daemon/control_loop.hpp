@@ -63,7 +63,8 @@ class ControlLoop {
   SafetySupervisor& supervisor_;
   SwapEngine& engine_;
   RequestPort& requests_;
-  ExcitationSchedule& excitation_;
+  ExcitationSchedule* excitation_;  // the deployment's, or the last excite command's (owned by the command side)
+  uint64_t excitation_base_ = 0;     // the cycle before its first: its cycle 1 is excitation_base_ + 1
   RtEventQueue& events_;
   LoopOutputs out_;
   double safe_u_[ipc::kMaxChannels] = {};

@@ -20,10 +20,12 @@
 
 namespace rotorlab::daemon {
 
+class ExcitationSchedule;
+
 /// A request the command side prepared (candidates created and configured, parameter blocks
 /// built) for the RT thread to apply at a cycle boundary.
 struct RtRequest {
-  enum class Kind : uint32_t { kTimingReset, kSwap, kShadow, kReference, kParams, kReset };
+  enum class Kind : uint32_t { kTimingReset, kSwap, kShadow, kReference, kParams, kReset, kExcite };
   Kind kind = Kind::kTimingReset;
   host::ControllerInstance* candidate = nullptr;  ///< kSwap, kShadow: owned by the command side
   uint32_t candidate_slot = 0;                    ///< its ControllerNames slot
@@ -32,6 +34,7 @@ struct RtRequest {
   double values[ipc::kMaxChannels] = {};          ///< kReference [output units]
   uint32_t n_values = 0;
   double ramp_s = 0.0;                            ///< kReference
+  ExcitationSchedule* excitation = nullptr;       ///< kExcite: owned by the command side, timed from the cycle it is applied at
 };
 
 struct RtReply {

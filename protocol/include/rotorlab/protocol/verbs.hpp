@@ -16,8 +16,8 @@
 
 namespace rotorlab::protocol {
 
-enum class Verb : uint8_t { kSwap, kShadow, kReference, kParams, kParamsRollback, kReset, kStop, kTimingReset };
-inline constexpr size_t kVerbCount = 8;
+enum class Verb : uint8_t { kSwap, kShadow, kReference, kParams, kParamsRollback, kReset, kStop, kTimingReset, kExcite };
+inline constexpr size_t kVerbCount = 9;
 
 /// Who may send a verb. Each role has its own command topic; the supervisor may also send the
 /// operator's verbs (on its own topic), and everyone may send stop.
@@ -33,26 +33,34 @@ enum class ValuesKind : uint8_t {
   kPerReference,  ///< exactly one per reference of the rig, inside its envelope
 };
 
+/// What the text of a command is.
+enum class TextKind : uint8_t {
+  kNone,
+  kKeyValues,   ///< "key=value" lines (params)
+  kExcitation,  ///< [[excitation]] tables in TOML (excite; docs/identification.md); empty: cancel
+};
+
 struct VerbInfo {
   Verb verb;
   std::string_view name;  ///< on the wire (DDS Command.verb, the local socket, the web bridge)
   Role role;
   TargetKind target;
   ValuesKind values;
-  bool text;                        ///< carries "key=value" lines (params)
+  TextKind text;                    ///< what its text carries
   double default_shadow_cycles;     ///< kShadowCycles: without a value
 };
 
 /// In the order of Verb: kVerbTable[static_cast<size_t>(v)].verb == v (checked at compile time).
 inline constexpr std::array<VerbInfo, kVerbCount> kVerbTable{{
-    {Verb::kSwap, "swap", Role::kSupervisor, TargetKind::kController, ValuesKind::kShadowCycles, false, 0.0},
-    {Verb::kShadow, "shadow", Role::kSupervisor, TargetKind::kController, ValuesKind::kShadowCycles, false, 1000.0},
-    {Verb::kReference, "reference", Role::kOperator, TargetKind::kNone, ValuesKind::kPerReference, false, 0.0},
-    {Verb::kParams, "params", Role::kOperator, TargetKind::kControllerOrActive, ValuesKind::kNone, true, 0.0},
-    {Verb::kParamsRollback, "params_rollback", Role::kOperator, TargetKind::kControllerOrActive, ValuesKind::kNone, false, 0.0},
-    {Verb::kReset, "reset", Role::kSupervisor, TargetKind::kNone, ValuesKind::kNone, false, 0.0},
-    {Verb::kStop, "stop", Role::kAnyone, TargetKind::kNone, ValuesKind::kNone, false, 0.0},
-    {Verb::kTimingReset, "timing_reset", Role::kOperator, TargetKind::kNone, ValuesKind::kNone, false, 0.0},
+    {Verb::kSwap, "swap", Role::kSupervisor, TargetKind::kController, ValuesKind::kShadowCycles, TextKind::kNone, 0.0},
+    {Verb::kShadow, "shadow", Role::kSupervisor, TargetKind::kController, ValuesKind::kShadowCycles, TextKind::kNone, 1000.0},
+    {Verb::kReference, "reference", Role::kOperator, TargetKind::kNone, ValuesKind::kPerReference, TextKind::kNone, 0.0},
+    {Verb::kParams, "params", Role::kOperator, TargetKind::kControllerOrActive, ValuesKind::kNone, TextKind::kKeyValues, 0.0},
+    {Verb::kParamsRollback, "params_rollback", Role::kOperator, TargetKind::kControllerOrActive, ValuesKind::kNone, TextKind::kNone, 0.0},
+    {Verb::kReset, "reset", Role::kSupervisor, TargetKind::kNone, ValuesKind::kNone, TextKind::kNone, 0.0},
+    {Verb::kStop, "stop", Role::kAnyone, TargetKind::kNone, ValuesKind::kNone, TextKind::kNone, 0.0},
+    {Verb::kTimingReset, "timing_reset", Role::kOperator, TargetKind::kNone, ValuesKind::kNone, TextKind::kNone, 0.0},
+    {Verb::kExcite, "excite", Role::kOperator, TargetKind::kNone, ValuesKind::kNone, TextKind::kExcitation, 0.0},
 }};
 
 constexpr bool TableInVerbOrder() {
