@@ -163,7 +163,7 @@ rotorlabd_run() { daemon_timing_run "$build" "${2:-$work/rig.toml}" "${3:-$secon
 # source timestamp, which rotorlabd sets to the RT thread's push of that cycle's record), against
 # Cyclone's own ddsperf ping/pong at State's rate (100 Hz), size and QoS (best effort), one way =
 # half its round trip. On loopback (the configuration rotorlab uses) and across the veth.
-dds_uri='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+dds_uri=$(veth_cyclone_uri lo 127.0.0.1 60)
 telemetry_run() {  # $1 = output prefix, $2 = "loopback" | "loopback-1khz" | "veth"
   local rig_side=() lab_side=() deployment=$work/rig.toml loopback=true rate=100Hz
   [ "$2" = loopback-1khz ] && deployment=$work/rig-1khz.toml rate=1000Hz

@@ -1,5 +1,7 @@
 #include "rotorlab/plants/linearized_plant.hpp"
 
+#include "rotorlab/control/fixed_vector.hpp"
+
 #include <stdexcept>
 #include <utility>
 
@@ -40,7 +42,7 @@ void LinearizedPlant::Evaluate(std::span<const double> x, std::span<const double
   }
   if (d.empty()) return;
   // The disturbance's own effect at the trim (the torques enter the models linearly).
-  double with_d[kMaxSignals * 2] = {};
+  double with_d[control::kMaxStates] = {};  // n states at most
   inner_->Evaluate(x_trim_, u_trim_, d, std::span<double>(with_d, n), kJacobian);
   for (size_t i = 0; i < n; ++i) xdot[i] += with_d[i] - f_trim_[i];
 }

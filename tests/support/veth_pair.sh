@@ -4,7 +4,9 @@
 # bench/peers.sh. Needs root (ip netns).
 #   veth_pair_up NS_RIG NS_LAB IF_RIG IF_LAB SUBNET   e.g. ... 10.77.0: the rig side .1, the lab side .2
 #   veth_pair_down NS_RIG NS_LAB
-#   veth_cyclone_uri INTERFACE PEER_ADDRESS           prints a CYCLONEDDS_URI
+#   veth_cyclone_uri INTERFACE PEER_ADDRESS [MAX_PARTICIPANT_INDEX]
+#                                                     prints a CYCLONEDDS_URI (any interface, lo too;
+#                                                     the index bound for more than 10 participants)
 veth_pair_up() {
   ip netns add "$1" || return 1
   ip netns add "$2" || return 1
@@ -23,5 +25,7 @@ veth_pair_down() {
   ip netns del "$2" 2> /dev/null || true
 }
 veth_cyclone_uri() {
-  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"$2\"/></Peers></Discovery></Domain></CycloneDDS>"
+  local max=""
+  [ -n "${3:-}" ] && max="<MaxAutoParticipantIndex>$3</MaxAutoParticipantIndex>"
+  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>$max<Peers><Peer address=\"$2\"/></Peers></Discovery></Domain></CycloneDDS>"
 }
