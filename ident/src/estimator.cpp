@@ -399,20 +399,12 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
   for (size_t o = 0; o < kOutputs; ++o) {
     std::vector<double> e;
     std::vector<std::vector<double>> u(kInputs);
-    for (size_t i = 0; i < est.segments.size(); ++i) {
-      const Segment& s = est.segments[i];
-      const Simulated* sim = nullptr;
-      for (const auto& candidate : result.estimation) {
-        if (candidate.path == s.rec->path) sim = &candidate;
-      }
-      // The simulated series of this recording holds its segments in order: find the sample by time.
-      size_t offset = 0;
-      for (const Segment& other : est.segments) {
-        if (&other == &s) break;
-        if (other.rec == s.rec) offset += other.end - other.begin;
-      }
+    for (const Segment& s : est.segments) {
+      // One simulated series per recording, in the recordings' order, its segments end to end
+      // from sample 0: a segment's sample k is the series' sample k.
+      const Simulated& sim = result.estimation[static_cast<size_t>(s.rec - estimation.data())];
       for (size_t k = s.begin; k < s.end; k += stride) {
-        e.push_back(sim->measured[o][offset + k - s.begin] - sim->simulated[o][offset + k - s.begin]);
+        e.push_back(sim.measured[o][k] - sim.simulated[o][k]);
         for (size_t j = 0; j < kInputs; ++j) u[j].push_back(s.rec->u[j][k]);
       }
     }

@@ -237,7 +237,7 @@ std::vector<Setting> ControllerInstance::WithPlantParameters(const std::vector<S
                                "' is set by rotorlab from the plant table ([<plant>.nominal], [<plant>.scale], include), not in [controllers." + name_ + ".params]");
     }
   }
-  if (declared && table_->schema != nullptr) out.push_back(Setting{plugin::kPlantParametersKey, rig_.plant_parameters, 0});
+  if (declared) out.push_back(Setting{plugin::kPlantParametersKey, rig_.plant_parameters, 0});
   return out;
 }
 
