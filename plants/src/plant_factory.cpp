@@ -9,6 +9,7 @@
 #include "rotorlab/plants/linearized_plant.hpp"
 #include "rotorlab/plants/plant_settings.hpp"
 #include "rotorlab/plants/quadrotor.hpp"
+#include "rotorlab/plants/quadrotor_stand.hpp"
 #include "rotorlab/plants/trms.hpp"
 #include "rotorlab/plants/trms_ta.hpp"
 
@@ -88,10 +89,18 @@ BuiltPlant BuildCe150(const PlantSettings& s) {
 BuiltPlant BuildQuadrotor(const PlantSettings& s) {
   OptionReader options(s);
   quadrotor::QuadParams p;
+  // The thrust stand of thesis Fig. 6.4 (one rotor on a balance) shares the flight model's parameters.
+  const bool stand = options.String("model", std::string(DefaultModel("quadrotor")), {"flight", "stand"}) == "stand";
   p.ground = options.Bool("ground", true);
   options.Finish();
   const auto refs = quadrotor::ParameterRefs(p);
   ApplyParameterSettings(s, refs);
+  if (stand) {
+    if (!(p.motor_tau_s > 0.0)) {
+      throw std::invalid_argument("quadrotor.nominal.motor_tau: the thrust stand (model = \"stand\") needs the motor lag, > 0 s (its outputs follow the rotor's speed)");
+    }
+    return {std::make_unique<quadrotor::stand::ThrustStand>(p), Values(refs)};
+  }
   return {std::make_unique<quadrotor::Quadrotor>(p), Values(refs)};
 }
 
@@ -107,6 +116,7 @@ BuiltPlant Build(std::string_view name, const PlantSettings& settings) {
 std::string_view DefaultModel(std::string_view plant) noexcept {
   if (plant == "trms") return "TB";
   if (plant == "ce150") return "nonlinear";
+  if (plant == "quadrotor") return "flight";
   return "";
 }
 

@@ -73,7 +73,7 @@ TEST(Service, ReadyStatusWatchdogAndStopping) {
 
 TEST(Service, CheckConfigConfiguresEveryControllerAndRunsNothing) {
   const std::string dir = rotorlab::testing::MakeScratchDir("check-config");
-  for (const char* shipped : {"trms-sim.toml", "trms-lqg.toml", "trms-ta-lqg.toml", "trms-t1.toml", "trms-it2.toml", "ce150-lmn.toml", "quad-pid.toml",
+  for (const char* shipped : {"trms-sim.toml", "trms-lqg.toml", "trms-ta-lqg.toml", "trms-t1.toml", "trms-it2.toml", "ce150-lmn.toml", "quad-pid.toml", "quad-stand.toml",
                               "trms-lockstep.toml", "trms-comedi.toml"}) {
     const auto [rc, out] =
         rotorlab::testing::RunCapture({kBin + "/rotorlabd", "--check-config", std::string(ROTORLAB_SOURCE_DIR) + "/config/" + shipped}, dir + "/c", 60.0);

@@ -146,7 +146,7 @@ int RunPlantInfo(const PlantOptions& o) {
     std::printf(" %s [%g, %g] %s (at most %g %s/s)", std::string(plant->output_names()[stop.output]).c_str(), stop.min, stop.max,
                 std::string(plant->output_unit(stop.output)).c_str(), stop.max_speed, std::string(plant->output_unit(stop.output)).c_str());
   }
-  std::printf("\n  disturbances  %s\n  trim by       %s\n  parameters\n", list(plant->disturbance_names()).c_str(), std::string(plant->trim_coordinate()).c_str());
+  std::printf("\n  disturbances  %s\n  trim by       %s\n  parameters\n", plant->disturbance_names().empty() ? "none" : list(plant->disturbance_names()).c_str(), std::string(plant->trim_coordinate()).c_str());
   for (const auto& p : parameters) std::printf("    %-18s %-14.8g %s\n", p.name.c_str(), p.value, p.unit.c_str());
   return 0;
 }

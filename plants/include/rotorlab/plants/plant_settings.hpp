@@ -4,6 +4,8 @@
 // values plus a per-parameter scale"). Not realtime-safe: configuration time only.
 // @throws SettingError naming the key ("nominal.k_v") and its line.
 
+#include <array>
+#include <cstddef>
 #include <initializer_list>
 #include <limits>
 #include <span>
@@ -23,6 +25,25 @@ struct NumberRef {
   double* value;
   double min = -std::numeric_limits<double>::infinity();  ///< refused below this after nominal and scale
 };
+
+/// One numeric parameter of a model's parameter struct P as a constant table holds it: the name
+/// ([<plant>.nominal], `rotorlab identify`), the unit and the member. A model whose equations are
+/// templated on the scalar type reads its numbers through such a table (ValuesOf).
+template <class P>
+struct ParamField {
+  std::string_view name;
+  std::string_view unit;
+  double P::*member;
+};
+
+/// The table's values in `p`, as T (double for the simulator, a Ceres Jet for the estimator), in
+/// the table's order. Realtime-safe.
+template <typename T, class P, size_t N>
+std::array<T, N> ValuesOf(const std::array<ParamField<P>, N>& fields, const P& p) noexcept {
+  std::array<T, N> values;
+  for (size_t i = 0; i < N; ++i) values[i] = T(p.*fields[i].member);
+  return values;
+}
 
 /// Typed access to the options of a plant table; Finish() refuses options nobody read.
 class OptionReader {

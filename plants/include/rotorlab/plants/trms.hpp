@@ -69,11 +69,7 @@ void UseS1Parameters(TbParams& p) noexcept;
 enum TbField : size_t {
   kLm, kLt, kKv, kKh, kJmr, kJtr, kTmr, kTtr, kD, kE, kG, kSf, kGravity, kInvJv, kGravityCos, kGravitySin, kCentrifugal, kNumTbFields
 };
-struct TbParamField {
-  std::string_view name;
-  std::string_view unit;
-  double TbParams::*member;
-};
+using TbParamField = ParamField<TbParams>;
 inline constexpr std::array<TbParamField, kNumTbFields> kTbFields{{
     {"l_m", "m", &TbParams::l_m_m},
     {"l_t", "m", &TbParams::l_t_m},
@@ -99,9 +95,7 @@ using TbCoefficients = std::array<T, kNumTbFields>;
 /// The parameters' values as T. Realtime-safe.
 template <typename T>
 TbCoefficients<T> CoefficientsOf(const TbParams& p) noexcept {
-  TbCoefficients<T> c;
-  for (size_t i = 0; i < kNumTbFields; ++i) c[i] = T(p.*kTbFields[i].member);
-  return c;
+  return ValuesOf<T>(kTbFields, p);
 }
 
 /// The numeric parameters by name, for [trms.nominal] and [trms.scale] (kTbFields).
