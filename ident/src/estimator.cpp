@@ -10,37 +10,93 @@
 #include <stdexcept>
 
 #include "rotorlab/plants/deployment_plant.hpp"
+#include "rotorlab/plants/plant_factory.hpp"
+#include "rotorlab/plants/quadrotor_stand.hpp"
 #include "rotorlab/plants/trms.hpp"
 
 namespace rotorlab::ident {
 namespace {
 
 namespace trms = plants::trms;
-constexpr size_t kStates = trms::kNumStates;
-constexpr size_t kInputs = trms::kNumInputs;
-constexpr size_t kOutputs = trms::kNumOutputs;
-template <typename T>
-using State = std::array<T, kStates>;
+namespace stand = plants::quadrotor::stand;
 
-// The TRMS T-B with some of its parameters scaled: the simulator's equations (DerivativeTBOf) and
-// its integration (RK4 substeps of sim.step_s over each sample period, the input held).
+// The plants that can be estimated: each one's equations on the scalar type T (the simulator's own
+// templates), the table of parameters it may estimate, and where a recording's first state comes
+// from. Inputs and outputs are in the plant's order.
+struct TbModel {
+  static constexpr size_t kStates = trms::kNumStates, kInputs = trms::kNumInputs, kOutputs = trms::kNumOutputs;
+  using Params = trms::TbParams;
+  template <typename T>
+  using Coefficients = trms::TbCoefficients<T>;
+  static constexpr const auto& kFields = trms::kTbFields;
+  Params base;
+
+  template <typename T>
+  Coefficients<T> Values() const {
+    return trms::CoefficientsOf<T>(base);
+  }
+  template <typename T>
+  void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
+    trms::DerivativeTBOf(x, u, nullptr, xdot, base, c, plants::kSimulation);
+  }
+  template <typename T>
+  void Output(const T* x, T* y, const Coefficients<T>& /*c*/) const {
+    y[trms::kAzOut] = x[trms::kAz];
+    y[trms::kElOut] = x[trms::kEl] + base.elevation_offset_rad;
+  }
+  // The drives start at the first inputs (the positions are placed from the outputs).
+  static void Start(double* x, const Recording& rec) {
+    x[trms::kMainDrive] = rec.u[trms::kMain][0];
+    x[trms::kTailDrive] = rec.u[trms::kTail][0];
+  }
+};
+
+struct StandModel {
+  static constexpr size_t kStates = stand::kNumStates, kInputs = stand::kNumInputs, kOutputs = stand::kNumOutputs;
+  using Params = plants::quadrotor::QuadParams;
+  template <typename T>
+  using Coefficients = stand::StandCoefficients<T>;
+  static constexpr const auto& kFields = stand::kStandFields;
+  Params base;
+
+  template <typename T>
+  Coefficients<T> Values() const {
+    return stand::CoefficientsOf<T>(base);
+  }
+  template <typename T>
+  void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
+    stand::DerivativeStandOf(x, u, xdot, base, c, plants::kSimulation);
+  }
+  template <typename T>
+  void Output(const T* x, T* y, const Coefficients<T>& c) const {
+    stand::StandOutputOf(x, y, c);
+  }
+  static void Start(double* /*x*/, const Recording& /*rec*/) {}  // the speed is placed from its output
+};
+
+// A plant model with some of its parameters scaled, integrated as the simulator does (RK4 substeps
+// of sim.step_s over each sample period, the input held).
+template <class M>
 struct Model {
-  trms::TbParams base;
-  std::vector<size_t> fields;  // kTbFields indices of the estimated parameters
+  static constexpr size_t kStates = M::kStates, kInputs = M::kInputs, kOutputs = M::kOutputs;
+  template <typename T>
+  using State = std::array<T, kStates>;
+  M plant;
+  std::vector<size_t> fields;  // M::kFields indices of the estimated parameters
   int substeps = 1;
   double h_s = 0.001;
 
   template <typename T>
-  trms::TbCoefficients<T> Coefficients(const T* scale) const {
-    trms::TbCoefficients<T> c = trms::CoefficientsOf<T>(base);
+  typename M::template Coefficients<T> Coefficients(const T* scale) const {
+    auto c = plant.template Values<T>();
     for (size_t i = 0; i < fields.size(); ++i) c[fields[i]] = c[fields[i]] * scale[i];
     return c;
   }
   // One sample period with the input u held.
   template <typename T>
-  void Advance(const trms::TbCoefficients<T>& c, State<T>& x, const double* u) const {
+  void Advance(const typename M::template Coefficients<T>& c, State<T>& x, const double* u) const {
     State<T> k1, k2, k3, k4, tmp;
-    auto f = [&](const State<T>& at, State<T>& dx) { trms::DerivativeTBOf(at.data(), u, nullptr, dx.data(), base, c, plants::kSimulation); };
+    auto f = [&](const State<T>& at, State<T>& dx) { plant.Derivative(at.data(), u, dx.data(), c); };
     const T h(h_s);
     for (int s = 0; s < substeps; ++s) {
       f(x, k1);
@@ -54,9 +110,14 @@ struct Model {
     }
   }
   template <typename T>
-  void Output(const State<T>& x, T* y) const {
-    y[trms::kAzOut] = x[trms::kAz];
-    y[trms::kElOut] = x[trms::kEl] + base.elevation_offset_rad;
+  void Output(const typename M::template Coefficients<T>& c, const State<T>& x, T* y) const {
+    plant.Output(x.data(), y, c);
+  }
+  // The recorded inputs at sample k.
+  static std::array<double, kInputs> Inputs(const Recording& rec, size_t k) {
+    std::array<double, kInputs> u;
+    for (size_t i = 0; i < kInputs; ++i) u[i] = rec.u[i][k];
+    return u;
   }
 };
 
@@ -68,8 +129,10 @@ struct Segment {
 
 // What one segment costs: its weighted output errors every `stride` samples and, if another
 // segment follows, the defect between where this one ends and where that one starts.
+template <class M>
 struct SegmentCost {
-  const Model* model;
+  static constexpr size_t kStates = M::kStates, kOutputs = M::kOutputs;
+  const Model<M>* model;
   Segment seg;
   size_t stride;
   const std::array<double, kOutputs>* weight;  // 1/σ per output, updated between passes
@@ -78,20 +141,17 @@ struct SegmentCost {
   template <typename T>
   bool operator()(T const* const* blocks, T* residuals) const {
     const T* scale = blocks[0];
-    State<T> x;
+    typename Model<M>::template State<T> x;
     for (size_t i = 0; i < kStates; ++i) x[i] = blocks[1][i];
-    const trms::TbCoefficients<T> c = model->Coefficients(scale);
+    const auto c = model->Coefficients(scale);
     size_t r = 0;
     for (size_t k = seg.begin; k < seg.end; ++k) {
       if ((k - seg.begin) % stride == 0) {
         T y[kOutputs];
-        model->Output(x, y);
+        model->Output(c, x, y);
         for (size_t o = 0; o < kOutputs; ++o) residuals[r++] = (y[o] - seg.rec->y[o][k]) * (*weight)[o];
       }
-      if (k + 1 < seg.end || seg.has_next) {
-        const double u[kInputs] = {seg.rec->u[0][k], seg.rec->u[1][k]};
-        model->Advance(c, x, u);
-      }
+      if (k + 1 < seg.end || seg.has_next) model->Advance(c, x, Model<M>::Inputs(*seg.rec, k).data());
     }
     if (seg.has_next) {
       for (size_t i = 0; i < kStates; ++i) residuals[r++] = (x[i] - blocks[2][i]) * continuity_weight;
@@ -115,28 +175,27 @@ std::vector<Segment> Cut(const Recording& rec, size_t segment_samples) {
 }
 
 // A first guess of every segment's initial state: the model with the deployment's values runs
-// through the recording, and at each segment's start the positions are put where they were
-// measured and the rates are the measured outputs' central differences (over ±5 samples).
-std::vector<State<double>> InitialGuesses(const Model& model, const plants::Plant& plant, const std::vector<Segment>& segments) {
-  std::vector<State<double>> out;
+// through the recording, and at each segment's start the measured outputs place the state (the
+// plant's PlaceAt) and the rates of its stops are the measured outputs' central differences (over
+// ±5 samples).
+template <class M>
+std::vector<typename Model<M>::template State<double>> InitialGuesses(const Model<M>& model, const plants::Plant& plant, const std::vector<Segment>& segments) {
+  constexpr size_t kStates = M::kStates, kOutputs = M::kOutputs;
+  std::vector<typename Model<M>::template State<double>> out;
   const std::vector<double> nominal(model.fields.size(), 1.0);
-  const trms::TbCoefficients<double> c = model.Coefficients(nominal.data());
-  State<double> x{};
+  const auto c = model.Coefficients(nominal.data());
+  typename Model<M>::template State<double> x{};
   const Recording* current = nullptr;
   size_t k_at = 0;
   for (const Segment& s : segments) {
     const Recording& rec = *s.rec;
     if (current != &rec) {
       x.fill(0.0);
-      x[trms::kMainDrive] = rec.u[trms::kMain][0];
-      x[trms::kTailDrive] = rec.u[trms::kTail][0];
+      M::Start(x.data(), rec);
       current = &rec;
       k_at = 0;
     }
-    for (; k_at < s.begin; ++k_at) {
-      const double u[kInputs] = {rec.u[0][k_at], rec.u[1][k_at]};
-      model.Advance(c, x, u);
-    }
+    for (; k_at < s.begin; ++k_at) model.Advance(c, x, Model<M>::Inputs(rec, k_at).data());
     double y[kOutputs];
     for (size_t o = 0; o < kOutputs; ++o) y[o] = rec.y[o][s.begin];
     plant.PlaceAt(std::span<const double>(y, kOutputs), std::span<double>(x.data(), kStates));
@@ -151,9 +210,12 @@ std::vector<State<double>> InitialGuesses(const Model& model, const plants::Plan
 
 // Every segment simulated from its (estimated) initial state with the scales: the outputs at every
 // sample, per recording.
-std::vector<Simulated> Simulate(const Model& model, const std::vector<Segment>& segments, const std::vector<State<double>>& x0, const double* scale) {
+template <class M>
+std::vector<Simulated> Simulate(const Model<M>& model, const std::vector<Segment>& segments,
+                                const std::vector<typename Model<M>::template State<double>>& x0, const double* scale) {
+  constexpr size_t kOutputs = M::kOutputs;
   std::vector<Simulated> out;
-  const trms::TbCoefficients<double> c = model.Coefficients(scale);
+  const auto c = model.Coefficients(scale);
   for (size_t i = 0; i < segments.size(); ++i) {
     const Segment& s = segments[i];
     if (out.empty() || out.back().path != s.rec->path || s.begin == 0) {
@@ -164,25 +226,24 @@ std::vector<Simulated> Simulate(const Model& model, const std::vector<Segment>& 
       out.push_back(std::move(sim));
     }
     Simulated& sim = out.back();
-    State<double> x = x0[i];
+    auto x = x0[i];
     for (size_t k = s.begin; k < s.end; ++k) {
       double y[kOutputs];
-      model.Output(x, y);
+      model.Output(c, x, y);
       sim.t_s.push_back(s.rec->t_s[k]);
       for (size_t o = 0; o < kOutputs; ++o) {
         sim.measured[o].push_back(s.rec->y[o][k]);
         sim.simulated[o].push_back(y[o]);
       }
-      const double u[kInputs] = {s.rec->u[0][k], s.rec->u[1][k]};
-      model.Advance(c, x, u);
+      model.Advance(c, x, Model<M>::Inputs(*s.rec, k).data());
     }
   }
   return out;
 }
 
-std::vector<double> Fits(const std::vector<Simulated>& sims) {
+std::vector<double> Fits(const std::vector<Simulated>& sims, size_t outputs) {
   std::vector<double> fits;
-  for (size_t o = 0; o < kOutputs; ++o) {
+  for (size_t o = 0; o < outputs; ++o) {
     std::vector<double> measured, simulated;
     for (const auto& s : sims) {
       measured.insert(measured.end(), s.measured[o].begin(), s.measured[o].end());
@@ -207,17 +268,20 @@ class Progress final : public ceres::IterationCallback {
 
 // One least-squares problem over a set of recordings: the scales (shared) and every segment's
 // initial state.
+template <class M>
 struct Shooting {
   std::vector<Segment> segments;
-  std::vector<State<double>> x0;
-  std::vector<SegmentCost*> costs;  // owned by their cost functions, which the problem owns
+  std::vector<typename Model<M>::template State<double>> x0;
+  std::vector<SegmentCost<M>*> costs;  // owned by their cost functions, which the problem owns
   std::unique_ptr<ceres::Problem> problem;
   size_t output_residuals = 0;
 };
 
-Shooting Build(const Model& model, const plants::Plant& plant, const std::vector<Recording>& runs, size_t segment_samples, size_t stride,
-               const std::array<double, kOutputs>* weight, const double* continuity_weight, std::vector<double>& scale) {
-  Shooting s;
+template <class M>
+Shooting<M> Build(const Model<M>& model, const plants::Plant& plant, const std::vector<Recording>& runs, size_t segment_samples, size_t stride,
+                  const std::array<double, M::kOutputs>* weight, const double* continuity_weight, std::vector<double>& scale) {
+  constexpr size_t kStates = M::kStates;
+  Shooting<M> s;
   for (const Recording& r : runs) {
     const auto cut = Cut(r, segment_samples);
     s.segments.insert(s.segments.end(), cut.begin(), cut.end());
@@ -227,9 +291,9 @@ Shooting Build(const Model& model, const plants::Plant& plant, const std::vector
   s.problem = std::make_unique<ceres::Problem>(po);
   if (!scale.empty()) s.problem->AddParameterBlock(scale.data(), static_cast<int>(scale.size()));
   for (size_t i = 0; i < s.segments.size(); ++i) {
-    auto* functor = new SegmentCost{&model, s.segments[i], stride, weight, *continuity_weight};
+    auto* functor = new SegmentCost<M>{&model, s.segments[i], stride, weight, *continuity_weight};
     s.costs.push_back(functor);
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<SegmentCost, 16>(functor);
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<SegmentCost<M>, 16>(functor);
     cost->AddParameterBlock(static_cast<int>(std::max<size_t>(scale.size(), 1)));
     cost->AddParameterBlock(static_cast<int>(kStates));
     if (s.segments[i].has_next) cost->AddParameterBlock(static_cast<int>(kStates));
@@ -259,7 +323,8 @@ ceres::Solver::Summary Solve(ceres::Problem& problem, const EstimatorOptions& op
   return summary;
 }
 
-// RMS of each output's weighted-back residual over the estimation segments (for the next pass' σ).
+// RMS of each output's residual over the estimation segments (for the next pass' σ).
+template <size_t kOutputs>
 std::array<double, kOutputs> ResidualRms(const std::vector<Simulated>& sims) {
   std::array<double, kOutputs> rms{};
   for (size_t o = 0; o < kOutputs; ++o) {
@@ -273,30 +338,28 @@ std::array<double, kOutputs> ResidualRms(const std::vector<Simulated>& sims) {
   return rms;
 }
 
-}  // namespace
-
-IdentifyResult Identify(const config::Deployment& deployment, const std::vector<Recording>& estimation, const std::vector<Recording>& validation,
-                        const EstimatorOptions& options) {
-  const auto plant = plants::MakeDeploymentPlant(deployment);
-  const auto* tb = dynamic_cast<const trms::TrmsTB*>(plant.get());
-  if (tb == nullptr) {
-    throw std::invalid_argument("identify: " + deployment.rig.plant + " (" + std::string(plant->description()) +
-                                ") has no model for estimation yet; the TRMS T-B has (docs/identification.md)");
-  }
-  if (options.parameters.empty()) throw std::invalid_argument("identify: name at least one parameter (--params)");
-  if (estimation.empty()) throw std::invalid_argument("identify: no recording to estimate from");
-  Model model;
-  model.base = tb->params();
+// The estimation for one plant model M, whose parameter values are `base`.
+template <class M>
+IdentifyResult IdentifyWith(const typename M::Params& base, const plants::Plant& plant, const config::Deployment& deployment,
+                            const std::vector<Recording>& estimation, const std::vector<Recording>& validation, const EstimatorOptions& options) {
+  constexpr size_t kStates = M::kStates, kInputs = M::kInputs, kOutputs = M::kOutputs;
+  Model<M> model;
+  model.plant.base = base;
   for (const std::string& name : options.parameters) {
-    const auto* f = std::find_if(trms::kTbFields.begin(), trms::kTbFields.end(), [&](const trms::TbParamField& p) { return p.name == name; });
-    if (f == trms::kTbFields.end()) {
+    const auto* f = std::find_if(M::kFields.begin(), M::kFields.end(), [&](const auto& p) { return p.name == name; });
+    if (f == M::kFields.end()) {
       std::string known;
-      for (const auto& p : trms::kTbFields) known += (known.empty() ? "" : ", ") + std::string(p.name);
+      for (const auto& p : M::kFields) known += (known.empty() ? "" : ", ") + std::string(p.name);
+      const auto all = plants::BuildPlant(deployment.rig.plant, deployment.plant).parameters;
+      if (std::any_of(all.begin(), all.end(), [&](const plants::ParameterValue& p) { return p.name == name; })) {
+        throw std::invalid_argument("identify: '" + name + "' is a parameter of " + deployment.rig.plant + ", but the equations of the " +
+                                    std::string(plant.description()) + " do not use it (they use " + known + ")");
+      }
       throw std::invalid_argument("identify: " + deployment.rig.plant + " has no parameter '" + name + "' (" + known + ")");
     }
-    const auto index = static_cast<size_t>(f - trms::kTbFields.begin());
+    const auto index = static_cast<size_t>(f - M::kFields.begin());
     if (std::find(model.fields.begin(), model.fields.end(), index) != model.fields.end()) throw std::invalid_argument("identify: '" + name + "' named twice");
-    if (tb->params().*(f->member) == 0.0) throw std::invalid_argument("identify: '" + name + "' is 0 in the deployment: it cannot be estimated as a scale");
+    if (base.*(f->member) == 0.0) throw std::invalid_argument("identify: '" + name + "' is 0 in the deployment: it cannot be estimated as a scale");
     model.fields.push_back(index);
   }
   const double period_s = 1.0 / deployment.executive.rate_hz;
@@ -331,7 +394,7 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
   }
   double continuity = 0.0;
   std::vector<double> scale(model.fields.size(), 1.0);
-  Shooting est = Build(model, *plant, estimation, segment_samples, stride, &weight, &continuity, scale);
+  Shooting<M> est = Build(model, plant, estimation, segment_samples, stride, &weight, &continuity, scale);
   for (size_t i = 0; i < scale.size(); ++i) {
     est.problem->SetParameterLowerBound(scale.data(), static_cast<int>(i), options.scale_min);
     est.problem->SetParameterUpperBound(scale.data(), static_cast<int>(i), options.scale_max);
@@ -340,10 +403,10 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
   ceres::Solver::Summary summary;
   for (int pass = 0; pass < 2; ++pass) {
     continuity = 100.0 * *std::max_element(weight.begin(), weight.end());
-    for (SegmentCost* c : est.costs) c->continuity_weight = continuity;
+    for (SegmentCost<M>* c : est.costs) c->continuity_weight = continuity;
     summary = Solve(*est.problem, options, pass == 0 ? "pass 1 (outputs weighed by their spread)" : "pass 2 (by their residuals)");
     result.iterations += static_cast<int>(summary.iterations.size());
-    const auto rms = ResidualRms(Simulate(model, est.segments, est.x0, scale.data()));
+    const auto rms = ResidualRms<kOutputs>(Simulate(model, est.segments, est.x0, scale.data()));
     for (size_t o = 0; o < kOutputs; ++o) weight[o] = 1.0 / std::max(1e-9, rms[o]);
   }
   result.converged = summary.termination_type == ceres::CONVERGENCE;
@@ -373,15 +436,15 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
   std::vector<double> cov(scale.size() * scale.size());
   covariance.GetCovarianceBlock(scale.data(), scale.data(), cov.data());
 
-  result.plant = std::string(plant->description());
-  for (auto n : plant->input_names()) result.inputs.emplace_back(n);
-  for (auto n : plant->output_names()) result.outputs.emplace_back(n);
+  result.plant = std::string(plant.description());
+  for (auto n : plant.input_names()) result.inputs.emplace_back(n);
+  for (auto n : plant.output_names()) result.outputs.emplace_back(n);
   for (size_t i = 0; i < scale.size(); ++i) {
-    const trms::TbParamField& f = trms::kTbFields[model.fields[i]];
+    const auto& f = M::kFields[model.fields[i]];
     ParameterEstimate p;
     p.name = std::string(f.name);
     p.unit = std::string(f.unit);
-    p.nominal = tb->params().*(f.member);
+    p.nominal = base.*(f.member);
     p.scale = scale[i];
     p.value = p.nominal * scale[i];
     p.stderr_value = std::abs(p.nominal) * std::sqrt(std::max(0.0, variance * cov[i * scale.size() + i]));
@@ -393,7 +456,7 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
   result.residuals = counted;
   result.residual_period_s = static_cast<double>(stride) * period_s;
   result.estimation = Simulate(model, est.segments, est.x0, scale.data());
-  result.fit_percent = Fits(result.estimation);
+  result.fit_percent = Fits(result.estimation, kOutputs);
 
   // The residual tests at the residual rate, over the estimation segments end to end.
   for (size_t o = 0; o < kOutputs; ++o) {
@@ -419,13 +482,50 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
     // The held-out runs: only their segments' initial states are estimated, the parameters held.
     std::array<double, kOutputs> val_weight = weight;
     double val_continuity = 100.0 * *std::max_element(val_weight.begin(), val_weight.end());
-    Shooting val = Build(model, *plant, validation, segment_samples, stride, &val_weight, &val_continuity, scale);
+    Shooting<M> val = Build(model, plant, validation, segment_samples, stride, &val_weight, &val_continuity, scale);
     val.problem->SetParameterBlockConstant(scale.data());
     (void)Solve(*val.problem, options, "validation (initial states only)");
     result.validation = Simulate(model, val.segments, val.x0, scale.data());
-    result.validation_fit_percent = Fits(result.validation);
+    result.validation_fit_percent = Fits(result.validation, kOutputs);
   }
   return result;
+}
+
+}  // namespace
+
+namespace {
+
+[[noreturn]] void RefuseWithoutModel(const config::Deployment& deployment, const plants::Plant& plant) {
+  throw std::invalid_argument("identify: " + deployment.rig.plant + " (" + std::string(plant.description()) +
+                              ") has no model for estimation yet; the TRMS T-B and the quadrotor's thrust stand have (docs/identification.md)");
+}
+
+template <class M>
+std::vector<std::string> FieldNames() {
+  std::vector<std::string> out;
+  for (const auto& f : M::kFields) out.emplace_back(f.name);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> EstimableParameters(const config::Deployment& deployment) {
+  const auto plant = plants::MakeDeploymentPlant(deployment);
+  if (dynamic_cast<const trms::TrmsTB*>(plant.get()) != nullptr) return FieldNames<TbModel>();
+  if (dynamic_cast<const stand::ThrustStand*>(plant.get()) != nullptr) return FieldNames<StandModel>();
+  RefuseWithoutModel(deployment, *plant);
+}
+
+IdentifyResult Identify(const config::Deployment& deployment, const std::vector<Recording>& estimation, const std::vector<Recording>& validation,
+                        const EstimatorOptions& options) {
+  const auto plant = plants::MakeDeploymentPlant(deployment);
+  if (options.parameters.empty()) throw std::invalid_argument("identify: name at least one parameter (--params)");
+  if (estimation.empty()) throw std::invalid_argument("identify: no recording to estimate from");
+  if (const auto* tb = dynamic_cast<const trms::TrmsTB*>(plant.get())) return IdentifyWith<TbModel>(tb->params(), *plant, deployment, estimation, validation, options);
+  if (const auto* st = dynamic_cast<const stand::ThrustStand*>(plant.get())) {
+    return IdentifyWith<StandModel>(st->params(), *plant, deployment, estimation, validation, options);
+  }
+  RefuseWithoutModel(deployment, *plant);
 }
 
 }  // namespace rotorlab::ident

@@ -1,7 +1,8 @@
 // The estimator against a truth it is not told (ident/estimator.hpp): TRMS T-B runs simulated here
 // with k_v and T_mr scaled, sensor noise added, and the deployment's values as the start. The
 // estimates land within a few per cent and within their own 95 % intervals; the fits are high; a
-// parameter the plant does not have and a plant without a model are refused by name.
+// parameter the plant does not have and a plant without a model are refused by name. The
+// quadrotor's thrust stand: its rotor's b, d and lag from a staircase, from guesses.
 #include "rotorlab/ident/estimator.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/control/excitation.hpp"
 #include "rotorlab/control/integrators.hpp"
+#include "rotorlab/plants/quadrotor_stand.hpp"
 #include "rotorlab/plants/trms.hpp"
 
 namespace trms = rotorlab::plants::trms;
@@ -111,5 +113,58 @@ TEST(Estimator, RefusesWhatItCannotEstimate) {
     FAIL() << "a plant without a model for estimation was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("has no model for estimation yet"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+
+namespace quad = rotorlab::plants::quadrotor;
+
+// The thrust stand's staircase (config/quad-stand.toml's speeds, 1 s each) at 200 Hz, the truth
+// integrated with RK4 at 1 ms, the three outputs with white noise.
+Recording StandRun(const quad::QuadParams& truth, uint64_t seed) {
+  const quad::stand::ThrustStand plant(truth);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01;
+  const double sigma[3] = {2.0, 0.01, 0.0002};
+  Recording r;
+  r.path = "stand-" + std::to_string(seed);
+  r.period_s = 0.005;
+  r.u.assign(1, {});
+  r.y.assign(3, {});
+  double x[1] = {0.0};
+  for (size_t k = 0; k < 23 * 200; ++k) {
+    const size_t level = k / 200;  // 0, 150 ... 1150 ... 150 rad/s
+    const double u = level == 0 ? 0.0 : level <= 11 ? 50.0 + 100.0 * static_cast<double>(level) : 1150.0 - 100.0 * static_cast<double>(level - 11);
+    double y[3];
+    plant.Output(x, y);
+    r.t_s.push_back(0.005 * static_cast<double>(k));
+    r.u[0].push_back(u);
+    for (int o = 0; o < 3; ++o) r.y[o].push_back(y[o] + sigma[o] * n01(rng));
+    auto f = [&](std::span<const double> xs, std::span<const double> us, std::span<double> xdot) noexcept { plant.Derivative(xs, us, xdot); };
+    for (int s = 0; s < 5; ++s) rotorlab::control::Rk4Step(f, std::span<double>(x, 1), std::span<const double>(&u, 1), 1e-3);
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(Estimator, TheThrustStandsRotorFromItsStaircase) {
+  quad::QuadParams truth;  // Table 6.1's b and d, the 30 ms lag
+  const auto stand = rotorlab::config::LoadDeployment(std::string(ROTORLAB_SOURCE_DIR) + "/config/quad-stand.toml");  // starts from guesses
+  EstimatorOptions options;
+  options.parameters = {"b", "d", "motor_tau"};
+  const auto result = Identify(stand, {StandRun(truth, 7)}, {StandRun(truth, 8)}, options);
+  const double want[3] = {truth.thrust_coeff, truth.drag_coeff, truth.motor_tau_s};
+  for (size_t i = 0; i < 3; ++i) {
+    const auto& p = result.parameters[i];
+    std::printf("%s: %.6g (from %.4g; truth %.4g), 95 %% [%.6g, %.6g]\n", p.name.c_str(), p.value, p.nominal, want[i], p.ci95_lo, p.ci95_hi);
+    EXPECT_NEAR(p.value, want[i], 0.01 * want[i]) << p.name;
+    EXPECT_NE(p.nominal, want[i]) << p.name << ": the deployment should start elsewhere";
+  }
+  ASSERT_EQ(result.outputs, (std::vector<std::string>{"speed", "lift", "torque"}));
+  for (size_t o = 0; o < 3; ++o) {
+    EXPECT_GT(result.fit_percent[o], 95.0) << result.outputs[o];
+    EXPECT_GT(result.validation_fit_percent[o], 95.0) << result.outputs[o];
   }
 }

@@ -176,6 +176,7 @@ int RunIdentify(const IdentifyOptions& options) {
   try {
     deployment = config::LoadDeployment(options.config);
     const auto plant = plants::MakeDeploymentPlant(deployment);
+    (void)ident::EstimableParameters(deployment);  // a plant without a model is refused before its files are read
     for (const auto* list : {&options.data, &options.validate}) {
       for (const auto& path : *list) {
         (list == &options.data ? estimation : validation).push_back(ident::ReadRecording(path, plant->input_names(), plant->output_names()));
@@ -189,8 +190,9 @@ int RunIdentify(const IdentifyOptions& options) {
     if (!(est.scale_min > 0.0 && est.scale_min < 1.0 && est.scale_max > 1.0)) {
       throw std::invalid_argument("--scale-bounds: expected LO,HI with 0 < LO < 1 < HI");
     }
-  } catch (const std::exception& e) {  // a refused deployment (ConfigError), a file, a bound
-    std::fprintf(stderr, "rotorlab identify: %s\n", e.what());
+  } catch (const std::exception& e) {  // a refused deployment (ConfigError), a plant without a model, a file, a bound
+    const std::string what = e.what();
+    std::fprintf(stderr, "rotorlab %s\n", (what.rfind("identify: ", 0) == 0 ? what : "identify: " + what).c_str());
     return 2;
   }
   ident::IdentifyResult result;

@@ -8,7 +8,8 @@
 // deployment's values, within bounds. Standard errors come from the covariance at the optimum,
 // (JᵀJ)⁻¹ scaled by the residual variance; the 95 % interval is ± 1.96 of them.
 //
-// Plants: the TRMS T-B model so far (plants/trms.hpp); others are refused by name.
+// Plants: the TRMS T-B (plants/trms.hpp) and the quadrotor's thrust stand
+// (plants/quadrotor_stand.hpp); others are refused by name.
 // Not realtime-safe (a tool).
 
 #include <string>
@@ -67,6 +68,10 @@ struct IdentifyResult {
   size_t residuals = 0, segments = 0;
   double residual_period_s = 0.0;
 };
+
+/// The names of the parameters that can be estimated on the deployment's plant, in its model's
+/// order. @throws std::invalid_argument for a plant without a model for estimation.
+std::vector<std::string> EstimableParameters(const config::Deployment& deployment);
 
 /// @throws std::invalid_argument (an unknown parameter, a plant without a model for estimation, runs
 /// at another rate than the deployment's) or std::runtime_error (the solver failed, the parameters
