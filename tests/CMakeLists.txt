@@ -122,6 +122,9 @@ set_tests_properties(fault_load_tests PROPERTIES FIXTURES_REQUIRED roudi RUN_SER
 # did not start runs).
 add_test(NAME fault_roudi_tests COMMAND fault_tests --gtest_filter=RoudiFault.*)
 set_tests_properties(fault_roudi_tests PROPERTIES DEPENDS roudi_stop RUN_SERIAL TRUE LABELS "integration;fault" TIMEOUT 300)
+# Two experiments on the RouDi the first one started (Stack::EnsureRoudi): needs none running.
+add_test(NAME integration_shared_roudi COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/shared_roudi.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_shared_roudi PROPERTIES DEPENDS roudi_stop RUN_SERIAL TRUE LABELS integration TIMEOUT 300)
 # A monitor in one network namespace, the rig in another, RTPS on the veth between (issue 9).
 # Results that stay true (issue 21): the short scenarios against experiments/expected, and a moved
 # figure caught (docs/results.md).

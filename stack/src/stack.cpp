@@ -1,11 +1,26 @@
 #include "rotorlab/stack/stack.hpp"
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <fstream>
 
 namespace rotorlab::stack {
+
+namespace {
+
+// Takes `operation` (LOCK_EX, LOCK_SH) on fd, retrying when a signal interrupts the wait.
+void Lock(int fd, int operation) {
+  if (fd < 0) return;
+  while (flock(fd, operation) != 0 && errno == EINTR) {
+  }
+}
+
+}  // namespace
 
 bool ProcessRunning(const std::string& comm) {
   DIR* proc = opendir("/proc");
@@ -34,10 +49,19 @@ Stack::~Stack() {
 }
 
 bool Stack::EnsureRoudi() {
-  if (roudi_ != nullptr || ProcessRunning("iox-roudi")) return true;
-  const std::string log = log_dir_ + "/" + tag_ + "roudi.log";
-  roudi_ = std::make_unique<ChildProcess>(std::vector<std::string>{"iox-roudi", "-l", "warning"}, log, log);
-  return roudi_->running();
+  if (roudi_lock_ >= 0) return roudi_ == nullptr || roudi_->running();
+  // Looked for, and started, under kRoudiStartLockPath: no RouDi is stopped between finding it and
+  // holding kRoudiLockPath shared, which keeps it running for this stack.
+  const int start_lock = ::open(kRoudiStartLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
+  Lock(start_lock, LOCK_EX);
+  roudi_lock_ = ::open(kRoudiLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (!ProcessRunning("iox-roudi")) {
+    const std::string log = log_dir_ + "/" + tag_ + "roudi.log";
+    roudi_ = std::make_unique<ChildProcess>(std::vector<std::string>{"iox-roudi", "-l", "warning"}, log, log);
+  }
+  Lock(roudi_lock_, LOCK_SH);
+  if (start_lock >= 0) ::close(start_lock);
+  return roudi_ == nullptr || roudi_->running();
 }
 
 std::unique_ptr<ChildProcess> Stack::Launch(const std::string& program, const std::vector<std::string>& args, const std::string& log,
@@ -68,10 +92,19 @@ std::optional<int> Stack::StopDaemon(double timeout_s) { return Stop(daemon_, ti
 std::optional<int> Stack::StopSim(double timeout_s) { return Stop(sim_, timeout_s); }
 
 void Stack::StopRoudi() {
-  if (roudi_ == nullptr) return;
-  roudi_->Signal(SIGTERM);
-  (void)roudi_->WaitFor(5.0);
-  roudi_.reset();
+  if (roudi_ != nullptr) {
+    // No stack may find this RouDi from now on, and every one that uses it holds kRoudiLockPath
+    // shared until it is done: wait for them, then stop it.
+    const int start_lock = ::open(kRoudiStartLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
+    Lock(start_lock, LOCK_EX);
+    Lock(roudi_lock_, LOCK_EX);
+    roudi_->Signal(SIGTERM);
+    (void)roudi_->WaitFor(5.0);
+    roudi_.reset();
+    if (start_lock >= 0) ::close(start_lock);
+  }
+  if (roudi_lock_ >= 0) ::close(roudi_lock_);  // releases this stack's hold
+  roudi_lock_ = -1;
 }
 
 }  // namespace rotorlab::stack

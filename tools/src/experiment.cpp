@@ -318,7 +318,10 @@ int RunExperiment(const ExperimentOptions& options) {
   std::ofstream(deployment_path) << config::ExperimentDeployment(sc, outputs, rig_name);
   const config::Deployment d = config::LoadDeployment(deployment_path);
   const auto plant = plants::MakeDeploymentPlant(d);
-  (void)plants::MakeSimulatedPlant(d);  // the truth the simulator will run ([sim.truth]): refused here, not after start
+  // The truth the simulator will run ([sim.truth]), built here so that a bad one is refused before
+  // the start; its outputs of the logged true state are data.csv's y_true_ (where the outputs
+  // depend on parameters, as a thrust stand's lift does, the deployment's model would not do).
+  const auto simulated_plant = plants::MakeSimulatedPlant(d);
   // The envelope in effect, as the daemon derives it (the plant's stops when the file sets none).
   config::Deployment resolved = d;
   plants::DefaultEnvelope(resolved, *plant);
@@ -415,8 +418,17 @@ int RunExperiment(const ExperimentOptions& options) {
   progress.Done();
   const bool daemon_alive = daemon.running();
   const int daemon_rc = stack.StopDaemon(10.0).value_or(-1);
-  stack.StopRoudi();
+  // A RouDi this run started stops with the stack, after the results are written: another
+  // experiment on the host may be using it, and it waits for that one (Stack::EnsureRoudi).
 
+  // A simulator stopped from outside (SIGTERM: its RouDi stopping, an operator) exits 0 early: the
+  // run is short, not done.
+  if (sim_rc == 0 && published < expected_cycles + 1) {
+    std::fprintf(stderr, "rotorlab experiment: the run stopped early: the simulator published %llu of %llu samples (t = %.9g of %.9g s); logs in %s\n%s%s",
+                 static_cast<unsigned long long>(published), static_cast<unsigned long long>(expected_cycles + 1),
+                 JsonNumber(sim.Stdout(), "t", 0.0), sc.duration_s, dir.c_str(), Tail(sim.Stderr(), 10).c_str(), Tail(daemon.Stderr(), 10).c_str());
+    return 1;
+  }
   if (sim_rc != 0 || !daemon_alive || daemon_rc != 0) {
     std::fprintf(stderr, "rotorlab experiment: the run failed (rotorlab-sim exit %d, rotorlabd %s exit %d); logs in %s\n%s%s", sim_rc,
                  daemon_alive ? "stopped with" : "died before the end,", daemon_rc, dir.c_str(), Tail(sim.Stderr(), 10).c_str(),
@@ -428,7 +440,7 @@ int RunExperiment(const ExperimentOptions& options) {
                     rec.samples.end());
   rec.lost = published > rec.samples.size() ? published - rec.samples.size() : 0;
 
-  AddTrueOutputs(rec, dir + "/sim.csv", *plant, period_s);
+  AddTrueOutputs(rec, dir + "/sim.csv", *simulated_plant, period_s);
   WriteData(dir + "/data.csv", rec, *plant);
   std::ofstream(dir + "/metrics.json") << Metrics(sc, resolved.rig, rec, *plant, period_s, wall_s);
   std::vector<std::pair<double, std::string>> changes;

@@ -19,6 +19,11 @@ namespace rotorlab::stack {
 /// Is a process named `comm` (as /proc/PID/comm shows it) running on this host?
 bool ProcessRunning(const std::string& comm);
 
+/// The lock files by which the stacks on a host share a RouDi (Stack::EnsureRoudi): held shared
+/// by each stack that uses it, and exclusively while one looks for (or starts, or stops) it.
+inline constexpr const char* kRoudiLockPath = "/tmp/rotorlab-iox-roudi.lock";
+inline constexpr const char* kRoudiStartLockPath = "/tmp/rotorlab-iox-roudi-start.lock";
+
 class Stack {
  public:
   /// `bin_dir`: where rotorlabd and rotorlab-sim are (empty: on PATH); `config`: the deployment both read; logs go
@@ -30,6 +35,12 @@ class Stack {
   Stack& operator=(const Stack&) = delete;
 
   /// Start iox-roudi unless one runs; this stack then stops it last. False if it could not start.
+  /// A RouDi one stack started is shared by every stack on the host that finds it running, and
+  /// iceoryx's RouDi sends SIGTERM to the processes registered with it when it stops: so each
+  /// stack that called this holds kRoudiLockPath shared until StopRoudi, and the stack that started
+  /// the RouDi takes it exclusively, waiting for the others to finish, before it stops it (holding
+  /// kRoudiStartLockPath meanwhile, so that no stack starts to use it then). Stacks that find a
+  /// RouDi running do not wait for each other.
   bool EnsureRoudi();
   /// Start rotorlabd `--config CONFIG` with `args` (a previous one must have stopped); `log` overrides
   /// the log files' prefix.
@@ -39,6 +50,8 @@ class Stack {
   /// SIGTERM, then wait: the exit code, nullopt if it did not exit within `timeout_s` (or never ran).
   std::optional<int> StopDaemon(double timeout_s = 10.0);
   std::optional<int> StopSim(double timeout_s = 10.0);
+  /// Stops the RouDi this stack started, once no other stack uses it (see EnsureRoudi); releases
+  /// this stack's hold on a RouDi it found running.
   void StopRoudi();
 
   [[nodiscard]] ChildProcess* daemon() noexcept { return daemon_.get(); }
@@ -53,6 +66,7 @@ class Stack {
   std::unique_ptr<ChildProcess> Launch(const std::string& program, const std::vector<std::string>& args, const std::string& log, const std::string& name) const;
   std::string bin_dir_, config_, log_dir_, tag_, stderr_suffix_;
   std::unique_ptr<ChildProcess> roudi_, daemon_, sim_;
+  int roudi_lock_ = -1;  // kRoudiLockPath's descriptor while this stack uses a RouDi
 };
 
 }  // namespace rotorlab::stack
