@@ -22,6 +22,8 @@ constexpr rl_param_schema kSchema[] = {
     {"derivative_tau", RL_PARAM_NUMBER, "s", 0, 1, 0.01, nullptr, nullptr, "derivative low-pass time constant"},
     {"filter", RL_PARAM_NUMBERS, "s", 0, 10, 0, nullptr, nullptr, "measurement low-pass time constants for [z, roll, pitch, yaw] (0: none, the thesis' law)"},
     {"mass", RL_PARAM_NUMBER, "kg", 0.01, 100, 0.68, nullptr, nullptr, "vehicle mass for the gravity feedforward"},
+    {rotorlab::plugin::kPlantParametersKey, RL_PARAM_STRING, "", 0, 0, 0, "", nullptr,
+     "set by rotorlab: the rig's plant parameters; the mixing and the hover feedforward take b, d, l and g from them (identified values reach the law)"},
 };
 
 class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, QuadPidConfig> {
@@ -36,6 +38,8 @@ class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, Q
     w.Key("gains").BeginObject().Key("kp").Numbers(c.kp).Key("ki").Numbers(c.ki).Key("kd").Numbers(c.kd).EndObject();
     w.Key("integrate_below").Numbers(c.integrate_below).Key("derivative_tau_s").Number(c.derivative_tau_s).Key("filter_s").Numbers(c.filter_s);
     w.Key("limits").BeginObject().Key("rotor_speed_min").Number(0.0).Key("rotor_speed_max").Number(c.vehicle.max_speed_radps).EndObject();
+    w.Key("vehicle").BeginObject().Key("mass_kg").Number(c.vehicle.mass_kg).Key("b").Number(c.vehicle.thrust_coeff).Key("d").Number(c.vehicle.drag_coeff);
+    w.Key("l_m").Number(c.vehicle.arm_m).Key("g").Number(c.vehicle.gravity_mps2).EndObject();
     w.Key("hover_speed_radps").Number(rotorlab::plants::quadrotor::HoverSpeed(c.vehicle)).EndObject();
     return w.str();
   }
@@ -64,6 +68,11 @@ class QuadPidPlugin final : public rotorlab::plugin::LawController<QuadPidLaw, Q
     p.Numbers("filter", c.filter_s);
     c.derivative_tau_s = p.Number("derivative_tau");
     c.vehicle.mass_kg = p.Number("mass");
+    // The rig's thrust and drag factors, arm and gravity ([quadrotor.nominal], include: a stand's
+    // identified b and d); the mass stays this controller's own `mass` (a payload is a tuning choice).
+    const rotorlab::plugin::NamedValue vehicle[] = {{"b", &c.vehicle.thrust_coeff}, {"d", &c.vehicle.drag_coeff}, {"l", &c.vehicle.arm_m},
+                                                    {"g", &c.vehicle.gravity_mps2}};
+    (void)rotorlab::plugin::ApplyPlantParameters(p.Text(rotorlab::plugin::kPlantParametersKey), "quadrotor", "flight", vehicle);
     c.vehicle.max_speed_radps = rig().u_max[0];  // the rig's rotor-speed limit
     return c;
   }
