@@ -22,6 +22,8 @@ import os
 import subprocess
 import sys
 
+from studies import finish, run
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 DEPLOYMENT = os.path.join(ROOT, "config", "trms-sim.toml")
@@ -84,13 +86,6 @@ sigma = [0.0005, 0.0005]
 [plant.scale]
 {truth}
 """
-
-
-def run(cmd, what):
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if proc.returncode != 0:
-        raise SystemExit(f"ident_study.py: {what} failed (exit {proc.returncode}): {proc.stderr.strip()[-600:]}")
-    return proc.stdout
 
 
 def truth_lines():
@@ -213,16 +208,7 @@ def main():
         failures.append(f"LQG: the identified design's IAE is {ratio:.3f} x the truth's (outside 10 %)")
     if not (lqg["nominal"] > lqg["truth"] and lqg["nominal"] > lqg["identified"]):
         failures.append("LQG: the nominal design does not do worse than the truth's and the identified one's")
-    with open(os.path.join(args.out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
-    print(json.dumps(summary))
-    if args.plot:
-        plot(os.path.abspath(args.plot), seeds, estimates)
-    if args.check and failures:
-        for msg in failures:
-            print("FAIL: " + msg)
-        return 1
-    return 0
+    return finish(args.out, summary, failures, args.check, (lambda: plot(os.path.abspath(args.plot), seeds, estimates)) if args.plot else None)
 
 
 if __name__ == "__main__":

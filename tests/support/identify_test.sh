@@ -31,20 +31,11 @@ echo "PASS: the identified k_v = $k_v reaches the plant through include"
 
 # Bad input: exit 2, named.
 data=$work/study/seed001/run/data.csv
-expect_refusal() {  # WHAT PATTERN ARGS...
-  local what=$1 pattern=$2
-  shift 2
-  set +e
-  "$rotorlab" identify "$@" -q > "$work/refusal.out" 2> "$work/refusal.err"
-  local rc=$?
-  set -e
-  [ $rc -eq 2 ] || { cat "$work/refusal.err"; fail "$what: exit $rc, expected 2"; }
-  grep -q "$pattern" "$work/refusal.err" || { cat "$work/refusal.err"; fail "$what: the message does not say '$pattern'"; }
-}
-expect_refusal "an unknown parameter" "has no parameter 'k_q'" "$data" --config "$src/config/trms-sim.toml" --params k_q
-expect_refusal "a plant without a model" "has no model for estimation yet" "$data" --config "$src/config/ce150-lmn.toml" --params I
+source "$src/tests/support/expect_refusal.sh"
+expect_refusal "an unknown parameter" "has no parameter 'k_q'" "$rotorlab" identify "$data" --config "$src/config/trms-sim.toml" --params k_q -q
+expect_refusal "a plant without a model" "has no model for estimation yet" "$rotorlab" identify "$data" --config "$src/config/ce150-lmn.toml" --params I -q
 awk 'NR != 500' "$data" > "$work/gap.csv"
-expect_refusal "a lost sample" "row 500 is" "$work/gap.csv" --config "$src/config/trms-sim.toml" --params k_v
-expect_refusal "a missing file" "cannot read" "$work/none.csv" --config "$src/config/trms-sim.toml" --params k_v
-expect_refusal "bad bounds" "scale-bounds" "$data" --config "$src/config/trms-sim.toml" --params k_v --scale-bounds 2,3
+expect_refusal "a lost sample" "row 500 is" "$rotorlab" identify "$work/gap.csv" --config "$src/config/trms-sim.toml" --params k_v -q
+expect_refusal "a missing file" "cannot read" "$rotorlab" identify "$work/none.csv" --config "$src/config/trms-sim.toml" --params k_v -q
+expect_refusal "bad bounds" "scale-bounds" "$rotorlab" identify "$data" --config "$src/config/trms-sim.toml" --params k_v --scale-bounds 2,3 -q
 echo "PASS: the study's criteria hold, the table is included, bad input is refused by name"
