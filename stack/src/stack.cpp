@@ -58,6 +58,12 @@ bool Stack::EnsureRoudi() {
   if (!ProcessRunning("iox-roudi")) {
     const std::string log = log_dir_ + "/" + tag_ + "roudi.log";
     roudi_ = std::make_unique<ChildProcess>(std::vector<std::string>{"iox-roudi", "-l", "warning"}, log, log);
+    // Until it has exec'ed, the child's name is ours: the next stack to look would not see it and
+    // start another. Wait until a RouDi is visible (or ours has exited: then it is not ours).
+    for (int i = 0; i < 500 && roudi_ != nullptr && !ProcessRunning("iox-roudi"); ++i) {
+      if (!roudi_->running()) roudi_.reset();
+      if (roudi_ != nullptr) usleep(10'000);
+    }
   }
   Lock(roudi_lock_, LOCK_SH);
   if (start_lock >= 0) ::close(start_lock);
@@ -95,6 +101,9 @@ void Stack::StopRoudi() {
   if (roudi_ != nullptr) {
     // No stack may find this RouDi from now on, and every one that uses it holds kRoudiLockPath
     // shared until it is done: wait for them, then stop it.
+    // This stack's own hold goes first: holding it while waiting for the start lock could deadlock
+    // with another stack that holds that and waits for the holds to go.
+    Lock(roudi_lock_, LOCK_UN);
     const int start_lock = ::open(kRoudiStartLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
     Lock(start_lock, LOCK_EX);
     Lock(roudi_lock_, LOCK_EX);
