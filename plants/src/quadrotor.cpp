@@ -4,24 +4,13 @@
 #include <cmath>
 #include <limits>
 
-#include "model_terms.hpp"
-
 namespace rotorlab::plants::quadrotor {
 
 std::vector<NumberRef> ParameterRefs(QuadParams& p) {
-  return {{"m", "kg", &p.mass_kg},
-          {"l", "m", &p.arm_m},
-          {"b", "N s^2", &p.thrust_coeff},
-          {"d", "N m s^2", &p.drag_coeff},
-          {"J_r", "kg m^2", &p.rotor_inertia_kgm2},
-          {"Ix", "kg m^2", &p.ix_kgm2},
-          {"Iy", "kg m^2", &p.iy_kgm2},
-          {"Iz", "kg m^2", &p.iz_kgm2},
-          {"g", "m/s^2", &p.gravity_mps2},
-          {"max_speed", "rad/s", &p.max_speed_radps},
-          {"motor_tau", "s", &p.motor_tau_s, 0.0},  // 0 = ideal motors
-          {"ground_stiffness", "N/m", &p.ground_stiffness_npm},
-          {"ground_damping", "N s/m", &p.ground_damping_nspm}};
+  std::vector<NumberRef> refs;
+  for (const auto& f : kQuadFields) refs.push_back({f.name, f.unit, &(p.*f.member)});
+  refs[kMotorTau].min = 0.0;  // 0 = ideal motors
+  return refs;
 }
 
 Wrench Mix(std::span<const double> w, const QuadParams& p) noexcept {
@@ -50,39 +39,7 @@ double HoverSpeed(const QuadParams& p) noexcept { return std::sqrt(p.mass_kg * p
 
 void DerivativeQuad(std::span<const double> x, std::span<const double> u, std::span<const double> d, std::span<double> xdot,
                     const QuadParams& p, Evaluation mode) noexcept {
-  const double max_speed = mode.saturate_inputs ? p.max_speed_radps : std::numeric_limits<double>::infinity();
-  const double min_speed = mode.saturate_inputs ? 0.0 : -std::numeric_limits<double>::infinity();
-  std::array<double, kNumRotors> command{}, speed{};
-  for (size_t i = 0; i < kNumRotors; ++i) command[i] = std::clamp(u[i], min_speed, max_speed);
-  const bool lag = p.motor_tau_s > 0.0;
-  for (size_t i = 0; i < kNumRotors; ++i) {
-    speed[i] = lag ? x[kW1 + i] : command[i];
-    xdot[kW1 + i] = lag ? (command[i] - x[kW1 + i]) / p.motor_tau_s : 0.0;
-  }
-  const Wrench wr = Mix(speed, p);
-  const double net_rotor_speed = speed[1] + speed[3] - speed[0] - speed[2];  // Ω_r, eq. 6.2e
-  const double roll = x[kRoll], pitch = x[kPitch], yaw = x[kYaw];
-  const double roll_rate = x[kRollRate], pitch_rate = x[kPitchRate], yaw_rate = x[kYawRate];
-  const double c_roll = std::cos(roll), s_roll = std::sin(roll), c_pitch = std::cos(pitch), s_pitch = std::sin(pitch);
-  const double c_yaw = std::cos(yaw), s_yaw = std::sin(yaw);
-  const double thrust_accel = wr.thrust_n / p.mass_kg;
-
-  for (size_t i = 0; i < 6; ++i) xdot[i] = x[kXRate + i];
-  xdot[kXRate] = (c_roll * s_pitch * c_yaw + s_roll * s_yaw) * thrust_accel;  // 6.1a
-  xdot[kYRate] = (c_roll * s_pitch * s_yaw - s_roll * c_yaw) * thrust_accel;  // 6.1b
-  xdot[kZRate] = -p.gravity_mps2 + c_roll * c_pitch * thrust_accel;             // 6.1c
-  if (p.ground && x[kZ] < 0.0) {
-    // Unilateral contact: the floor pushes, never pulls.
-    xdot[kZRate] += std::max(0.0, -p.ground_stiffness_npm * x[kZ] - p.ground_damping_nspm * x[kZRate]) / p.mass_kg;
-  }
-  const double roll_torque = detail::DisturbanceOrZero(d, 0);
-  const double pitch_torque = detail::DisturbanceOrZero(d, 1);
-  const double yaw_torque = detail::DisturbanceOrZero(d, 2);
-  xdot[kRollRate] = ((p.iy_kgm2 - p.iz_kgm2) / p.ix_kgm2) * pitch_rate * yaw_rate -
-                    (p.rotor_inertia_kgm2 / p.ix_kgm2) * pitch_rate * net_rotor_speed + (p.arm_m * wr.roll_n + roll_torque) / p.ix_kgm2;
-  xdot[kPitchRate] = ((p.iz_kgm2 - p.ix_kgm2) / p.iy_kgm2) * roll_rate * yaw_rate +
-                     (p.rotor_inertia_kgm2 / p.iy_kgm2) * roll_rate * net_rotor_speed + (p.arm_m * wr.pitch_n + pitch_torque) / p.iy_kgm2;
-  xdot[kYawRate] = ((p.ix_kgm2 - p.iy_kgm2) / p.iz_kgm2) * pitch_rate * roll_rate + (wr.yaw_nm + yaw_torque) / p.iz_kgm2;
+  DerivativeQuadOf(x.data(), u.data(), d.size() >= 3 ? d.data() : nullptr, xdot.data(), p, CoefficientsOf<double>(p), mode);
 }
 
 void Quadrotor::RestState(std::span<double> x) const noexcept {

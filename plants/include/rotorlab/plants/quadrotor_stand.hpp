@@ -40,7 +40,7 @@ using StandCoefficients = std::array<T, kNumStandFields>;
 
 /// Realtime-safe.
 template <typename T>
-StandCoefficients<T> CoefficientsOf(const QuadParams& p) noexcept {
+StandCoefficients<T> StandCoefficientsOf(const QuadParams& p) noexcept {
   return ValuesOf<T>(kStandFields, p);
 }
 
@@ -76,10 +76,10 @@ class ThrustStand final : public NamedPlant<ThrustStand> {
   [[nodiscard]] std::string_view input_unit() const noexcept override { return "rad/s"; }
   void Evaluate(std::span<const double> x, std::span<const double> u, std::span<const double> /*d*/, std::span<double> xdot,
                 Evaluation mode) const noexcept override {
-    DerivativeStandOf(x.data(), u.data(), xdot.data(), params_, CoefficientsOf<double>(params_), mode);
+    DerivativeStandOf(x.data(), u.data(), xdot.data(), params_, StandCoefficientsOf<double>(params_), mode);
   }
   void Output(std::span<const double> x, std::span<double> y) const noexcept override {
-    StandOutputOf(x.data(), y.data(), CoefficientsOf<double>(params_));
+    StandOutputOf(x.data(), y.data(), StandCoefficientsOf<double>(params_));
   }
   [[nodiscard]] double input_min(size_t) const noexcept override { return 0.0; }
   [[nodiscard]] double input_max(size_t) const noexcept override { return params_.max_speed_radps; }
