@@ -18,6 +18,7 @@ namespace rotorlab::ident {
 namespace {
 
 namespace trms = plants::trms;
+namespace quad = plants::quadrotor;
 namespace stand = plants::quadrotor::stand;
 
 // The plants that can be estimated: each one's equations on the scalar type T (the simulator's own
@@ -44,6 +45,8 @@ struct TbModel {
     y[trms::kAzOut] = x[trms::kAz];
     y[trms::kElOut] = x[trms::kEl] + base.elevation_offset_rad;
   }
+  // Each output's rate state, for the first guesses (-1: none).
+  static constexpr std::array<int, kOutputs> kRateStates{trms::kAzRate, trms::kElRate};
   // The drives start at the first inputs (the positions are placed from the outputs).
   static void Start(double* x, const Recording& rec) {
     x[trms::kMainDrive] = rec.u[trms::kMain][0];
@@ -61,7 +64,7 @@ struct StandModel {
 
   template <typename T>
   Coefficients<T> Values() const {
-    return stand::CoefficientsOf<T>(base);
+    return stand::StandCoefficientsOf<T>(base);
   }
   template <typename T>
   void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
@@ -71,7 +74,35 @@ struct StandModel {
   void Output(const T* x, T* y, const Coefficients<T>& c) const {
     stand::StandOutputOf(x, y, c);
   }
+  static constexpr std::array<int, kOutputs> kRateStates{-1, -1, -1};
   static void Start(double* /*x*/, const Recording& /*rec*/) {}  // the speed is placed from its output
+};
+
+struct QuadModel {
+  static constexpr size_t kStates = quad::kNumStates, kInputs = quad::kNumRotors, kOutputs = quad::kNumOutputs;
+  using Params = quad::QuadParams;
+  template <typename T>
+  using Coefficients = quad::QuadCoefficients<T>;
+  static constexpr const auto& kFields = quad::kQuadFields;
+  Params base;
+
+  template <typename T>
+  Coefficients<T> Values() const {
+    return quad::CoefficientsOf<T>(base);
+  }
+  template <typename T>
+  void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
+    quad::DerivativeQuadOf(x, u, nullptr, xdot, base, c, plants::kSimulation);
+  }
+  template <typename T>
+  void Output(const T* x, T* y, const Coefficients<T>& /*c*/) const {
+    for (size_t i = 0; i < kOutputs; ++i) y[i] = x[i];  // the pose
+  }
+  static constexpr std::array<int, kOutputs> kRateStates{quad::kXRate, quad::kYRate, quad::kZRate, quad::kRollRate, quad::kPitchRate, quad::kYawRate};
+  // The rotors start at the first commands (the pose is placed from the outputs).
+  static void Start(double* x, const Recording& rec) {
+    for (size_t i = 0; i < quad::kNumRotors; ++i) x[quad::kW1 + i] = rec.u[i][0];
+  }
 };
 
 // A plant model with some of its parameters scaled, integrated as the simulator does (RK4 substeps
@@ -174,10 +205,28 @@ std::vector<Segment> Cut(const Recording& rec, size_t segment_samples) {
   return out;
 }
 
+// The least-squares slope of output o over samples [lo, hi] [output units/s].
+double Slope(const Recording& rec, size_t o, size_t lo, size_t hi) {
+  const double n = static_cast<double>(hi - lo + 1), k_mean = 0.5 * static_cast<double>(lo + hi);
+  double y_mean = 0.0;
+  for (size_t k = lo; k <= hi; ++k) y_mean += rec.y[o][k] / n;
+  double num = 0.0, den = 0.0;
+  for (size_t k = lo; k <= hi; ++k) {
+    num += (static_cast<double>(k) - k_mean) * (rec.y[o][k] - y_mean);
+    den += (static_cast<double>(k) - k_mean) * (static_cast<double>(k) - k_mean);
+  }
+  return den > 0.0 ? num / den / rec.period_s : 0.0;
+}
+
+// Half the window of the first guesses' rates [s]: wider than a slow sensor's hold (the sonar's
+// 67 ms), whose steps a central difference over a few samples reads as a velocity.
+constexpr double kRateWindowS = 0.1;
+
 // A first guess of every segment's initial state: the model with the deployment's values runs
 // through the recording, and at each segment's start the measured outputs place the state (the
-// plant's PlaceAt) and the rates of its stops are the measured outputs' central differences (over
-// ±5 samples).
+// plant's PlaceAt) and each output's rate state is its slope over ±kRateWindowS. An
+// unstable plant (the quadrotor) needs the rates: from rest, 2 s of it open loop diverge too far
+// for the solver to come back.
 template <class M>
 std::vector<typename Model<M>::template State<double>> InitialGuesses(const Model<M>& model, const plants::Plant& plant, const std::vector<Segment>& segments) {
   constexpr size_t kStates = M::kStates, kOutputs = M::kOutputs;
@@ -199,9 +248,10 @@ std::vector<typename Model<M>::template State<double>> InitialGuesses(const Mode
     double y[kOutputs];
     for (size_t o = 0; o < kOutputs; ++o) y[o] = rec.y[o][s.begin];
     plant.PlaceAt(std::span<const double>(y, kOutputs), std::span<double>(x.data(), kStates));
-    const size_t lo = s.begin >= 5 ? s.begin - 5 : 0, hi = std::min(rec.samples() - 1, s.begin + 5);
-    for (const plants::MechanicalStop& stop : plant.stops()) {
-      x[stop.rate_state] = (rec.y[stop.output][hi] - rec.y[stop.output][lo]) / (static_cast<double>(hi - lo) * rec.period_s);
+    const size_t half = std::max<size_t>(5, static_cast<size_t>(std::lround(kRateWindowS / rec.period_s)));
+    const size_t lo = s.begin >= half ? s.begin - half : 0, hi = std::min(rec.samples() - 1, s.begin + half);
+    for (size_t o = 0; o < kOutputs; ++o) {
+      if (M::kRateStates[o] >= 0) x[static_cast<size_t>(M::kRateStates[o])] = Slope(rec, o, lo, hi);
     }
     out.push_back(x);
   }
@@ -497,7 +547,7 @@ namespace {
 
 [[noreturn]] void RefuseWithoutModel(const config::Deployment& deployment, const plants::Plant& plant) {
   throw std::invalid_argument("identify: " + deployment.rig.plant + " (" + std::string(plant.description()) +
-                              ") has no model for estimation yet; the TRMS T-B and the quadrotor's thrust stand have (docs/identification.md)");
+                              ") has no model for estimation yet; the TRMS T-B and the quadrotor (in flight and on its thrust stand) have (docs/identification.md)");
 }
 
 template <class M>
@@ -513,6 +563,7 @@ std::vector<std::string> EstimableParameters(const config::Deployment& deploymen
   const auto plant = plants::MakeDeploymentPlant(deployment);
   if (dynamic_cast<const trms::TrmsTB*>(plant.get()) != nullptr) return FieldNames<TbModel>();
   if (dynamic_cast<const stand::ThrustStand*>(plant.get()) != nullptr) return FieldNames<StandModel>();
+  if (dynamic_cast<const quad::Quadrotor*>(plant.get()) != nullptr) return FieldNames<QuadModel>();
   RefuseWithoutModel(deployment, *plant);
 }
 
@@ -525,6 +576,7 @@ IdentifyResult Identify(const config::Deployment& deployment, const std::vector<
   if (const auto* st = dynamic_cast<const stand::ThrustStand*>(plant.get())) {
     return IdentifyWith<StandModel>(st->params(), *plant, deployment, estimation, validation, options);
   }
+  if (const auto* q = dynamic_cast<const quad::Quadrotor*>(plant.get())) return IdentifyWith<QuadModel>(q->params(), *plant, deployment, estimation, validation, options);
   RefuseWithoutModel(deployment, *plant);
 }
 

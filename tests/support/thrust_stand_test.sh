@@ -39,5 +39,6 @@ data=$work/stand/stand/run/data.csv
 source "$src/tests/support/expect_refusal.sh"
 expect_refusal "a parameter the stand's equations do not use" "'Ix' is a parameter of quadrotor, but the equations of the quadrotor thrust stand" "$rotorlab" identify \
   "$data" --config "$src/config/quad-stand.toml" --params b,Ix -q
-expect_refusal "the flight model" "has no model for estimation yet" "$rotorlab" identify "$data" --config "$src/config/quad-pid.toml" --params b -q
+expect_refusal "a stand's recording for the flight model" "no column u_w1 .*is it a recording of this deployment's plant" "$rotorlab" identify "$data" \
+  --config "$src/config/quad-pid.toml" --params b -q
 echo "PASS: the thesis' identification holds against Table 6.1 and hidden truths; the identified rotors fly; refusals by name"
