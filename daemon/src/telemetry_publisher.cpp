@@ -102,9 +102,10 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
   // Lossless (lockstep experiments): a State written before this writer has matched the
   // recorder's reader never reaches it, and the recorder may see the writer first (discovery has
   // two halves). So nothing leaves the ring until a reader has matched (at most 10 s); meanwhile
-  // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills. A
-  // reader tagged with another rig (another experiment's recorder on the same domain) is not ours:
-  // only an untagged reader or one tagged with this rig releases the hold.
+  // the RT loop waits on the full ring, as lossless telemetry does whenever the ring fills. Only a
+  // reader tagged with this rig (the experiment's recorder) releases the hold: another experiment's
+  // recorder and an untagged monitor on the same domain (another test, a web station) are not it,
+  // and releasing on them lost the cycles written before our recorder matched.
   bool reader_matched = !config_.telemetry.lossless;
   const bool simulated_time = config_.executive.timing == config::Timing::kLockstep;
   // On the wall clock, wake for each State as it is due (StatePacer); on simulated time cycles
@@ -121,7 +122,7 @@ void TelemetryPublisher::Run(const std::atomic<bool>& stop, int64_t start_ns) {
     const bool rt_done = stop.load() && !stats_.running.load();
     if (!reader_matched) {
       reader_matched = rt_done || MonotonicNowNs() >= hold_until_ns ||
-                       (state_writer_.MatchedReaders() > 0 && state_writer_.MatchedReadersWith(own_tag) + state_writer_.MatchedReadersWith("") > 0);
+                       (state_writer_.MatchedReaders() > 0 && state_writer_.MatchedReadersWith(own_tag) > 0);
     }
     bool took = false;
     bool published = false;
