@@ -33,10 +33,6 @@ struct TbModel {
   Params base;
 
   template <typename T>
-  Coefficients<T> Values() const {
-    return trms::CoefficientsOf<T>(base);
-  }
-  template <typename T>
   void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
     trms::DerivativeTBOf(x, u, nullptr, xdot, base, c, plants::kSimulation);
   }
@@ -63,10 +59,6 @@ struct StandModel {
   Params base;
 
   template <typename T>
-  Coefficients<T> Values() const {
-    return stand::StandCoefficientsOf<T>(base);
-  }
-  template <typename T>
   void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
     stand::DerivativeStandOf(x, u, xdot, base, c, plants::kSimulation);
   }
@@ -86,10 +78,6 @@ struct QuadModel {
   static constexpr const auto& kFields = quad::kQuadFields;
   Params base;
 
-  template <typename T>
-  Coefficients<T> Values() const {
-    return quad::CoefficientsOf<T>(base);
-  }
   template <typename T>
   void Derivative(const T* x, const double* u, T* xdot, const Coefficients<T>& c) const {
     quad::DerivativeQuadOf(x, u, nullptr, xdot, base, c, plants::kSimulation);
@@ -119,7 +107,7 @@ struct Model {
 
   template <typename T>
   typename M::template Coefficients<T> Coefficients(const T* scale) const {
-    auto c = plant.template Values<T>();
+    auto c = plants::ValuesOf<T>(M::kFields, plant.base);
     for (size_t i = 0; i < fields.size(); ++i) c[fields[i]] = c[fields[i]] * scale[i];
     return c;
   }
@@ -369,7 +357,7 @@ ceres::Solver::Summary Solve(ceres::Problem& problem, const EstimatorOptions& op
   if (options.progress) so.callbacks.push_back(&progress);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) throw std::runtime_error("identify: the solver failed (" + summary.message + ")");
+  if (!summary.IsSolutionUsable()) throw std::runtime_error("the solver failed (" + summary.message + ")");
   return summary;
 }
 
@@ -402,21 +390,21 @@ IdentifyResult IdentifyWith(const typename M::Params& base, const plants::Plant&
       for (const auto& p : M::kFields) known += (known.empty() ? "" : ", ") + std::string(p.name);
       const auto all = plants::BuildPlant(deployment.rig.plant, deployment.plant).parameters;
       if (std::any_of(all.begin(), all.end(), [&](const plants::ParameterValue& p) { return p.name == name; })) {
-        throw std::invalid_argument("identify: '" + name + "' is a parameter of " + deployment.rig.plant + ", but the equations of the " +
+        throw std::invalid_argument("'" + name + "' is a parameter of " + deployment.rig.plant + ", but the equations of the " +
                                     std::string(plant.description()) + " do not use it (they use " + known + ")");
       }
-      throw std::invalid_argument("identify: " + deployment.rig.plant + " has no parameter '" + name + "' (" + known + ")");
+      throw std::invalid_argument("" + deployment.rig.plant + " has no parameter '" + name + "' (" + known + ")");
     }
     const auto index = static_cast<size_t>(f - M::kFields.begin());
-    if (std::find(model.fields.begin(), model.fields.end(), index) != model.fields.end()) throw std::invalid_argument("identify: '" + name + "' named twice");
-    if (base.*(f->member) == 0.0) throw std::invalid_argument("identify: '" + name + "' is 0 in the deployment: it cannot be estimated as a scale");
+    if (std::find(model.fields.begin(), model.fields.end(), index) != model.fields.end()) throw std::invalid_argument("'" + name + "' named twice");
+    if (base.*(f->member) == 0.0) throw std::invalid_argument("'" + name + "' is 0 in the deployment: it cannot be estimated as a scale");
     model.fields.push_back(index);
   }
   const double period_s = 1.0 / deployment.executive.rate_hz;
   for (const auto* runs : {&estimation, &validation}) {
     for (const Recording& r : *runs) {
       if (std::abs(r.period_s - period_s) > 1e-3 * period_s) {
-        throw std::invalid_argument("identify: " + r.path + " is sampled every " + std::to_string(r.period_s) + " s, the deployment runs at " +
+        throw std::invalid_argument("" + r.path + " is sampled every " + std::to_string(r.period_s) + " s, the deployment runs at " +
                                     std::to_string(deployment.executive.rate_hz) + " Hz");
       }
     }
@@ -480,7 +468,7 @@ IdentifyResult IdentifyWith(const typename M::Params& base, const plants::Plant&
   ceres::Covariance covariance(co);
   std::vector<std::pair<const double*, const double*>> blocks{{scale.data(), scale.data()}};
   if (!covariance.Compute(blocks, est.problem.get())) {
-    throw std::runtime_error("identify: the parameters are not identifiable from these runs (the Jacobian is rank deficient): excite the plant more, "
+    throw std::runtime_error("the parameters are not identifiable from these runs (the Jacobian is rank deficient): excite the plant more, "
                              "or estimate fewer parameters");
   }
   std::vector<double> cov(scale.size() * scale.size());
@@ -545,39 +533,36 @@ IdentifyResult IdentifyWith(const typename M::Params& base, const plants::Plant&
 
 namespace {
 
-[[noreturn]] void RefuseWithoutModel(const config::Deployment& deployment, const plants::Plant& plant) {
-  throw std::invalid_argument("identify: " + deployment.rig.plant + " (" + std::string(plant.description()) +
+// Calls f with the plant's model for estimation (a default-constructed M whose base is the plant's
+// parameters); refuses a plant that has none.
+template <class F>
+auto WithModel(const config::Deployment& deployment, const plants::Plant& plant, F&& f) {
+  if (const auto* tb = dynamic_cast<const trms::TrmsTB*>(&plant)) return f(TbModel{tb->params()});
+  if (const auto* st = dynamic_cast<const stand::ThrustStand*>(&plant)) return f(StandModel{st->params()});
+  if (const auto* q = dynamic_cast<const quad::Quadrotor*>(&plant)) return f(QuadModel{q->params()});
+  throw std::invalid_argument(deployment.rig.plant + " (" + std::string(plant.description()) +
                               ") has no model for estimation yet; the TRMS T-B and the quadrotor (in flight and on its thrust stand) have (docs/identification.md)");
-}
-
-template <class M>
-std::vector<std::string> FieldNames() {
-  std::vector<std::string> out;
-  for (const auto& f : M::kFields) out.emplace_back(f.name);
-  return out;
 }
 
 }  // namespace
 
 std::vector<std::string> EstimableParameters(const config::Deployment& deployment) {
   const auto plant = plants::MakeDeploymentPlant(deployment);
-  if (dynamic_cast<const trms::TrmsTB*>(plant.get()) != nullptr) return FieldNames<TbModel>();
-  if (dynamic_cast<const stand::ThrustStand*>(plant.get()) != nullptr) return FieldNames<StandModel>();
-  if (dynamic_cast<const quad::Quadrotor*>(plant.get()) != nullptr) return FieldNames<QuadModel>();
-  RefuseWithoutModel(deployment, *plant);
+  return WithModel(deployment, *plant, [](const auto& model) {
+    std::vector<std::string> out;
+    for (const auto& f : std::decay_t<decltype(model)>::kFields) out.emplace_back(f.name);
+    return out;
+  });
 }
 
 IdentifyResult Identify(const config::Deployment& deployment, const std::vector<Recording>& estimation, const std::vector<Recording>& validation,
                         const EstimatorOptions& options) {
   const auto plant = plants::MakeDeploymentPlant(deployment);
-  if (options.parameters.empty()) throw std::invalid_argument("identify: name at least one parameter (--params)");
-  if (estimation.empty()) throw std::invalid_argument("identify: no recording to estimate from");
-  if (const auto* tb = dynamic_cast<const trms::TrmsTB*>(plant.get())) return IdentifyWith<TbModel>(tb->params(), *plant, deployment, estimation, validation, options);
-  if (const auto* st = dynamic_cast<const stand::ThrustStand*>(plant.get())) {
-    return IdentifyWith<StandModel>(st->params(), *plant, deployment, estimation, validation, options);
-  }
-  if (const auto* q = dynamic_cast<const quad::Quadrotor*>(plant.get())) return IdentifyWith<QuadModel>(q->params(), *plant, deployment, estimation, validation, options);
-  RefuseWithoutModel(deployment, *plant);
+  if (options.parameters.empty()) throw std::invalid_argument("name at least one parameter (--params)");
+  if (estimation.empty()) throw std::invalid_argument("no recording to estimate from");
+  return WithModel(deployment, *plant, [&](const auto& model) {
+    return IdentifyWith<std::decay_t<decltype(model)>>(model.base, *plant, deployment, estimation, validation, options);
+  });
 }
 
 }  // namespace rotorlab::ident

@@ -191,18 +191,17 @@ int RunIdentify(const IdentifyOptions& options) {
       throw std::invalid_argument("--scale-bounds: expected LO,HI with 0 < LO < 1 < HI");
     }
   } catch (const std::exception& e) {  // a refused deployment (ConfigError), a plant without a model, a file, a bound
-    const std::string what = e.what();
-    std::fprintf(stderr, "rotorlab %s\n", (what.rfind("identify: ", 0) == 0 ? what : "identify: " + what).c_str());
+    std::fprintf(stderr, "rotorlab identify: %s\n", e.what());
     return 2;
   }
   ident::IdentifyResult result;
   try {
     result = ident::Identify(deployment, estimation, validation, est);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "rotorlab %s\n", e.what());
+    std::fprintf(stderr, "rotorlab identify: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "rotorlab %s\n", e.what());
+    std::fprintf(stderr, "rotorlab identify: %s\n", e.what());
     return 1;
   }
   if (options.json) {
