@@ -209,7 +209,7 @@ def run_scenario(build, out, name):
     proc = subprocess.run([os.path.join(build, "bin", "rotorlab"), "experiment", scenario, "--out", target, "-q"],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if proc.returncode != 0:
-        return name, None, f"rotorlab experiment exited {proc.returncode}: {proc.stdout.strip()[-400:]} (logs in {target})"
+        return name, None, f"rotorlab experiment exited {proc.returncode}: {proc.stdout.strip()[-2500:]} (logs in {target})"
     return name, target, None
 
 

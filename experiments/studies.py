@@ -10,7 +10,7 @@ def run(cmd, what):
     """cmd's stdout; exits naming `what` (and the script) if it fails."""
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if proc.returncode != 0:
-        raise SystemExit(f"{os.path.basename(sys.argv[0])}: {what} failed (exit {proc.returncode}): {proc.stderr.strip()[-600:]}")
+        raise SystemExit(f"{os.path.basename(sys.argv[0])}: {what} failed (exit {proc.returncode}): {proc.stderr.strip()[-2500:]}")
     return proc.stdout
 
 

@@ -173,7 +173,13 @@ std::string ExperimentDeployment(const Scenario& s, std::span<const std::string_
   tel.insert_or_assign("publish_state", true);
   tel.insert_or_assign("state_decimation", 1);
   tel.insert_or_assign("lossless", true);
-  SubTable(d, "rt", file, "rt").insert_or_assign("allow_non_rt", true);
+  // Simulated time needs no real-time scheduling, and must not take it: at the rig's SCHED_FIFO
+  // priority on its CPU, an experiment would compete with a live rig on the same PC, and experiments
+  // side by side starve every ordinary thread (RouDi's and each process's keep-alive among them).
+  toml::table& rt = SubTable(d, "rt", file, "rt");
+  rt.insert_or_assign("priority", 0);
+  rt.insert_or_assign("cpu", -1);
+  rt.insert_or_assign("allow_non_rt", true);
 
   if (!s.noise_sigma.empty()) {
     if (s.noise_sigma.size() != outputs.size()) {

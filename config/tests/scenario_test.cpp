@@ -77,6 +77,8 @@ controller = "pid"
   EXPECT_EQ(d.sim.seed, 7U);
   EXPECT_EQ(d.telemetry.state_decimation, 1);
   EXPECT_TRUE(d.rt.allow_non_rt);
+  EXPECT_EQ(d.rt.priority, 0) << "an experiment never takes SCHED_FIFO from a live rig";
+  EXPECT_EQ(d.rt.cpu, -1);
   ASSERT_EQ(d.rig.reference.size(), 2U);
   EXPECT_DOUBLE_EQ(d.rig.reference[0], 0.5);
   ASSERT_EQ(d.sim.sensors.size(), 2U);

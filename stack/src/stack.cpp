@@ -5,18 +5,66 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 namespace rotorlab::stack {
 
 namespace {
 
-// Takes `operation` (LOCK_EX, LOCK_SH) on fd, retrying when a signal interrupts the wait.
-void Lock(int fd, int operation) {
+// The processes that hold or wait for the lock on fd's file, from /proc/locks: "PID (COMMAND LINE) READ|WRITE, ...".
+std::string LockHolders(int fd) {
+  struct stat st {};
+  if (fstat(fd, &st) != 0) return "(unknown)";
+  const std::string inode = ":" + std::to_string(st.st_ino);
+  std::ifstream locks("/proc/locks");
+  std::string line, out;
+  while (std::getline(locks, line)) {
+    std::istringstream in(line);
+    std::string id, type, advisory, mode, pid, dev_inode;
+    in >> id;
+    const bool waiting = line.find("->") != std::string::npos;
+    if (waiting) in >> type;  // "->" precedes the type of a waiter's line
+    in >> type >> advisory >> mode >> pid >> dev_inode;
+    if (dev_inode.size() < inode.size() || dev_inode.compare(dev_inode.size() - inode.size(), inode.size(), inode) != 0) continue;
+    std::ifstream cmd_file("/proc/" + pid + "/cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(cmd_file)), std::istreambuf_iterator<char>());
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.size() > 160) cmd = cmd.substr(0, 160) + "...";
+    if (!out.empty()) out += ", ";
+    out += pid + " (" + cmd + ") " + (waiting ? "waiting for " : "") + mode;
+  }
+  return out.empty() ? "no process" : out;
+}
+
+// Takes `operation` (LOCK_EX, LOCK_SH, LOCK_UN) on fd. A wait longer than 30 s is said on stderr,
+// naming the processes that hold the lock, and again every 5 min: a wait is legitimate (a RouDi's
+// owner waits for every experiment that uses it), but one that never ends must say on what.
+void Lock(int fd, int operation, const char* what) {
   if (fd < 0) return;
-  while (flock(fd, operation) != 0 && errno == EINTR) {
+  if (operation == LOCK_UN) {
+    (void)flock(fd, LOCK_UN);
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto next_report = start + std::chrono::seconds(30);
+  while (flock(fd, operation | LOCK_NB) != 0) {
+    if (errno != EWOULDBLOCK && errno != EINTR) return;  // not a lock file we can use: go on unguarded
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next_report) {
+      std::fprintf(stderr, "rotorlab: waited %.0f s for %s (%s): held by %s\n", std::chrono::duration<double>(now - start).count(),
+                   operation == LOCK_EX ? "an exclusive lock" : "a shared lock", what, LockHolders(fd).c_str());
+      next_report = now + std::chrono::minutes(5);
+    }
+    usleep(20'000);
   }
 }
 
@@ -53,7 +101,7 @@ bool Stack::EnsureRoudi() {
   // Looked for, and started, under kRoudiStartLockPath: no RouDi is stopped between finding it and
   // holding kRoudiLockPath shared, which keeps it running for this stack.
   const int start_lock = ::open(kRoudiStartLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
-  Lock(start_lock, LOCK_EX);
+  Lock(start_lock, LOCK_EX, kRoudiStartLockPath);
   roudi_lock_ = ::open(kRoudiLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
   if (!ProcessRunning("iox-roudi")) {
     const std::string log = log_dir_ + "/" + tag_ + "roudi.log";
@@ -65,7 +113,7 @@ bool Stack::EnsureRoudi() {
       if (roudi_ != nullptr) usleep(10'000);
     }
   }
-  Lock(roudi_lock_, LOCK_SH);
+  Lock(roudi_lock_, LOCK_SH, kRoudiLockPath);
   if (start_lock >= 0) ::close(start_lock);
   return roudi_ == nullptr || roudi_->running();
 }
@@ -103,10 +151,10 @@ void Stack::StopRoudi() {
     // shared until it is done: wait for them, then stop it.
     // This stack's own hold goes first: holding it while waiting for the start lock could deadlock
     // with another stack that holds that and waits for the holds to go.
-    Lock(roudi_lock_, LOCK_UN);
+    Lock(roudi_lock_, LOCK_UN, kRoudiLockPath);
     const int start_lock = ::open(kRoudiStartLockPath, O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
-    Lock(start_lock, LOCK_EX);
-    Lock(roudi_lock_, LOCK_EX);
+    Lock(start_lock, LOCK_EX, kRoudiStartLockPath);
+    Lock(roudi_lock_, LOCK_EX, kRoudiLockPath);
     roudi_->Signal(SIGTERM);
     (void)roudi_->WaitFor(5.0);
     roudi_.reset();

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <csignal>
 #include <cctype>
 #include <thread>
@@ -62,7 +63,9 @@ TEST(TimingModes, SensorModeCountsMissedSamplesAndResetsTiming) {
   const std::string before = Status(config, dir + "/s1");
   ASSERT_NE(Field(before, "cycle"), UINT64_MAX) << before << daemon.Stderr();
   EXPECT_GT(Field(before, "cycle"), 1000u);  // ≈ 1500 after 3 s at 500 Hz
-  EXPECT_LE(Field(before, "cycle") - Field(before, "sensor_samples"), 5u) << before;
+  // Signed: a sample counted before its cycle makes sensor_samples the larger by one.
+  const auto lag = static_cast<int64_t>(Field(before, "cycle")) - static_cast<int64_t>(Field(before, "sensor_samples"));
+  EXPECT_LE(std::llabs(lag), 5) << before;
   EXPECT_EQ(Field(before, "missed"), 0u) << before;
   EXPECT_NE(before.find("\"safety\":\"ok\""), std::string::npos) << before;
   // The documented shape: "timing":{"wake_latency_us":{"p50":…,"p99":…,"p999":…,"max":…},"sample_age_us":{…

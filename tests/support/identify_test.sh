@@ -12,7 +12,7 @@ src=$2
 rotorlab=$build/bin/rotorlab
 work=$(mktemp -d /tmp/rotorlab-identify.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$src/tests/support/fail.sh"
 
 python3 "$src/experiments/ident_study.py" --build "$build" --out "$work/study" --seeds 20 --excite-s 30 --check --plot "$work/study.png" \
   > "$work/study.out" || { cat "$work/study.out"; fail "the identification study's criteria"; }

@@ -15,7 +15,7 @@ src=$2
 results=$src/experiments/results.py
 work=$(mktemp -d /tmp/rotorlab-results.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$src/tests/support/fail.sh"
 
 python3 "$results" audit || fail "the expectations are incomplete"
 python3 "$results" doc --check || fail "docs/results.md says what the expectations do not (experiments/results.py doc rewrites it)"

@@ -14,7 +14,7 @@ src=$2
 rotorlab=$build/bin/rotorlab
 work=$(mktemp -d /tmp/rotorlab-stand.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$src/tests/support/fail.sh"
 
 python3 "$src/experiments/thrust_stand.py" --build "$build" --out "$work/stand" --seeds 20 --check --plot "$work/stand.png" \
   > "$work/stand.out" || { cat "$work/stand.out"; fail "the thrust stand study's criteria"; }
