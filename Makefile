@@ -33,6 +33,7 @@ bench: build
 	scripts/install-deps.sh --bench
 	$(BUILD)/bench/bench_plant_step
 	bench/lockstep.sh $(BUILD) 60
+	bench/engines.sh $(BUILD) 5
 	bench/latency.sh --build $(BUILD) --seconds 60
 	bench/swap.sh $(BUILD) 5000
 	$(BUILD)/bench/bench_plugin_update

@@ -136,6 +136,9 @@ add_test(NAME integration_identify COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/i
 set_tests_properties(integration_identify PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 900)
 add_test(NAME integration_thrust_stand COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/thrust_stand_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_thrust_stand PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
+# The in-process engine's data.csv byte-identical to the full stack's, for every shipped plugin.
+add_test(NAME integration_inproc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/inproc_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_inproc PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
 add_test(NAME integration_netns_rtps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/netns_rtps.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 120)
 # The web ground station in headless Chromium: plots update, the operator's setpoint is followed.

@@ -24,7 +24,9 @@ std::string Join(const std::vector<std::string>& labels) {
   return out;
 }
 
-SafetyLimits LimitsOf(const config::Deployment& d, uint32_t n_y) {
+}  // namespace
+
+SafetyLimits SafetyLimitsOf(const config::Deployment& d, uint32_t n_y) {
   SafetyLimits limits;
   limits.n_y = n_y;
   for (uint32_t i = 0; i < n_y; ++i) {
@@ -39,7 +41,22 @@ SafetyLimits LimitsOf(const config::Deployment& d, uint32_t n_y) {
   return limits;
 }
 
-}  // namespace
+SwapLimits SwapLimitsOf(const config::Deployment& d) {
+  SwapLimits limits;
+  limits.budget_ns = static_cast<int64_t>(d.executive.controller_budget_us * 1e3);
+  limits.window_cycles = static_cast<uint64_t>(std::llround(d.executive.rollback_window_ms * 1e-3 * d.executive.rate_hz));
+  limits.hang_ms = d.safety.hang_ms;
+  return limits;
+}
+
+LoopSettings LoopSettingsOf(const config::Deployment& d) {
+  LoopSettings settings;
+  settings.timing = d.executive.timing;
+  settings.rate_hz = d.executive.rate_hz;
+  settings.sensor_timeout_ns = static_cast<int64_t>(d.executive.sensor_timeout_ms * 1e6);
+  settings.lossless_telemetry = d.telemetry.lossless;
+  return settings;
+}
 
 Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
   plant_ = plants::MakeDeploymentPlant(config_);
@@ -47,7 +64,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   rig_ = host::RigShapeOf(config_, *plant_);
   plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
   std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros
-  supervisor_ = SafetySupervisor(LimitsOf(config_, rig_.n_y));
+  supervisor_ = SafetySupervisor(SafetyLimitsOf(config_, rig_.n_y));
 
   // The controllers first: a plugin that does not load stops the daemon before it connects.
   store_ = std::make_unique<ControllerStore>(config_, rig_, host::PluginSearchPath(config_, options_.plugin_dir));
@@ -61,22 +78,13 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
     spdlog::info("excitation: {} on '{}' from {} s for {} s, amplitude {}{}", control::ExcitationKindName(e.signal.kind), e.channel, e.t_s,
                  e.signal.duration_s, e.signal.amplitude, e.open_loop ? ", open loop" : "");
   }
-  SwapLimits limits;
-  limits.budget_ns = static_cast<int64_t>(config_.executive.controller_budget_us * 1e3);
-  limits.window_cycles = static_cast<uint64_t>(std::llround(config_.executive.rollback_window_ms * 1e-3 * config_.executive.rate_hz));
-  limits.hang_ms = config_.safety.hang_ms;
-  engine_ = std::make_unique<SwapEngine>(rig_, limits, supervisor_, *requests_, events_, names_, stats_, timing_, safe_u_, initial, initial_slot);
+  engine_ = std::make_unique<SwapEngine>(rig_, SwapLimitsOf(config_), supervisor_, *requests_, events_, names_, stats_, timing_, safe_u_, initial, initial_slot);
   spdlog::info("controller '{}' loaded from {} ({} {})", active->name, initial->library_path(), initial->table().name, initial->table().version);
 
   ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
   sensor_ = std::make_unique<IoxSensorSource>(config_.rig.name, config_.executive.timing != config::Timing::kTimer);
   commands_ = std::make_unique<IoxCommandSink>(config_.rig.name);
-  LoopSettings settings;
-  settings.timing = config_.executive.timing;
-  settings.rate_hz = config_.executive.rate_hz;
-  settings.sensor_timeout_ns = static_cast<int64_t>(config_.executive.sensor_timeout_ms * 1e6);
-  settings.lossless_telemetry = config_.telemetry.lossless;
-  loop_ = std::make_unique<ControlLoop>(rig_, settings, *sensor_, *commands_, supervisor_, *engine_, *requests_, *excitation_, events_,
+  loop_ = std::make_unique<ControlLoop>(rig_, LoopSettingsOf(config_), *sensor_, *commands_, supervisor_, *engine_, *requests_, *excitation_, events_,
                                         LoopOutputs{ring_, stats_, timing_}, safe_u_, reference_);
 
   const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;

@@ -37,12 +37,17 @@ class SimLog {
   }
 
   void Row(const Simulator& sim, uint64_t seq, bool lost, std::span<const double> y) {
+    Row(sim.time_s(), seq, lost, y, sim.applied_input(), sim.disturbance(), sim.state());
+  }
+  /// A row from values kept earlier (the in-process engine writes its log after the run).
+  void Row(double t_s, uint64_t seq, bool lost, std::span<const double> y, std::span<const double> u, std::span<const double> d,
+           std::span<const double> x) {
     if (file_ == nullptr) return;
-    std::fprintf(file_, "%.17g,%llu,%d", sim.time_s(), static_cast<unsigned long long>(seq), lost ? 1 : 0);
+    std::fprintf(file_, "%.17g,%llu,%d", t_s, static_cast<unsigned long long>(seq), lost ? 1 : 0);
     for (double v : y) std::fprintf(file_, ",%.17g", v);
-    for (double v : sim.applied_input()) std::fprintf(file_, ",%.17g", v);
-    for (double v : sim.disturbance()) std::fprintf(file_, ",%.17g", v);
-    for (double v : sim.state()) std::fprintf(file_, ",%.17g", v);
+    for (double v : u) std::fprintf(file_, ",%.17g", v);
+    for (double v : d) std::fprintf(file_, ",%.17g", v);
+    for (double v : x) std::fprintf(file_, ",%.17g", v);
     std::fputc('\n', file_);
   }
 

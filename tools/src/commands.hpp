@@ -63,8 +63,12 @@ int RunControllerCheck(const ControllerCheckOptions& options);
 
 /// `rotorlab experiment SCENARIO --out DIR` (docs/experiments.md): exit 0 done, 1 the run failed or
 /// lost samples, 2 the scenario or its deployment refused.
+/// Where an experiment runs: the whole stack as processes, or the in-process engine.
+enum class Engine : uint8_t { kStack, kInproc };
+
 struct ExperimentOptions {
   std::string scenario;
+  Engine engine = Engine::kStack;
   std::string out_dir;
   bool plots = true;
   bool quiet = false;

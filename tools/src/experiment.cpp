@@ -1,6 +1,8 @@
 // `rotorlab experiment SCENARIO.toml --out DIR` (docs/experiments.md): the whole stack in lockstep
 // — iox-roudi (reused if one runs), rotorlab-sim, rotorlabd and a DDS recorder in this process —
-// on a deployment derived from the scenario; then data.csv (every cycle), metrics.json and plots.
+// on a deployment derived from the scenario, or with `--engine inproc` the same simulator and
+// control loop in this process (engine/inproc_run.hpp); then data.csv (every cycle), metrics.json
+// and plots.
 #include <dirent.h>
 #include <unistd.h>
 
@@ -11,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -21,6 +24,8 @@
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/config/scenario.hpp"
+#include "rotorlab/common/time.hpp"
+#include "rotorlab/engine/inproc_run.hpp"
 #include "rotorlab/control/step_metrics.hpp"
 #include "rotorlab/host/check.hpp"
 #include "rotorlab/stack/stack.hpp"
@@ -84,22 +89,35 @@ class Progress {
 
 struct Record {
   std::vector<StateSample> samples;       // by cycle
+  std::vector<double> true_states;        // the simulator's state of each period (StatesFromLog)
   std::vector<std::vector<double>> true_y;  // per sample: h(x) of the simulator's true state
   uint64_t lost = 0;                      // cycles the recorder missed
 };
 
-/// The noise-free outputs h(x) at each recorded cycle, from the true state in the simulator's log
-/// (row k is simulated time k·period, as is the sample a cycle used). @throws on a bad log.
-void AddTrueOutputs(Record& rec, const std::string& sim_log, const plants::Plant& plant, double period_s) {
+/// The simulator's true state of each period from its log (row k is simulated time k·period):
+/// the plant's states per row, one after another. @throws on a bad log.
+std::vector<double> StatesFromLog(const std::string& sim_log, const plants::Plant& plant) {
   const CsvTable log = ReadCsv(sim_log);
   std::vector<size_t> x_cols;
   for (auto n : plant.state_names()) x_cols.push_back(log.Column("x_" + std::string(n)));
-  std::vector<double> x(x_cols.size()), y(plant.num_outputs());
+  std::vector<double> states;
+  states.reserve(log.rows.size() * x_cols.size());
+  for (const auto& row : log.rows) {
+    for (size_t c : x_cols) states.push_back(row[c]);
+  }
+  return states;
+}
+
+/// The noise-free outputs h(x) at each recorded cycle, from the simulator's true states (row k is
+/// simulated time k·period, as is the sample a cycle used). @throws if they end too early.
+void AddTrueOutputs(Record& rec, const std::vector<double>& states, const plants::Plant& plant, double period_s) {
+  const size_t n_x = plant.state_names().size();
+  std::vector<double> x(n_x), y(plant.num_outputs());
   rec.true_y.clear();
   for (const auto& s : rec.samples) {
     const auto k = static_cast<size_t>(std::llround(s.t / period_s));
-    if (k >= log.rows.size()) throw std::runtime_error("the simulator log ends before cycle " + std::to_string(s.cycle));
-    for (size_t i = 0; i < x_cols.size(); ++i) x[i] = log.rows[k][x_cols[i]];
+    if ((k + 1) * n_x > states.size()) throw std::runtime_error("the simulator log ends before cycle " + std::to_string(s.cycle));
+    std::copy_n(states.begin() + static_cast<std::ptrdiff_t>(k * n_x), n_x, x.begin());
     plant.Output(x, y);
     rec.true_y.push_back(y);
   }
@@ -299,6 +317,157 @@ std::string Metrics(const config::Scenario& sc, const config::RigConfig& rig, co
   return w.str() + "\n";
 }
 
+// The run on the whole stack: RouDi (reused if one runs), rotorlabd, rotorlab-sim and this
+// process's DDS recorder. Fills rec (sorted by cycle, duplicates dropped), published (the
+// simulator's samples) and wall_s; returns 0, or the exit code of a failed run (said on stderr).
+// `stack` outlives the call: a RouDi this run started stops after the results are written.
+int RecordOnStack(const config::Scenario& sc, const config::Deployment& d, const std::string& dir, const std::string& deployment_path,
+                  const std::string& rig_name, const ExperimentOptions& options, std::optional<stack::Stack>& stack_slot, Record& rec,
+                  uint64_t& published_out, double& wall_out) {
+  const double period_s = 1.0 / d.executive.rate_hz;
+  const auto expected_cycles = static_cast<uint64_t>(std::llround(sc.duration_s * d.executive.rate_hz));
+  // The stack: a RouDi of its own if none runs (stopped last), the daemon, then the simulator.
+  stack::Stack& stack = stack_slot.emplace(SiblingDir(), deployment_path, dir, "", ".log");  // daemon.log, sim.log: docs/experiments.md
+  (void)stack.EnsureRoudi();
+
+  // The recorder subscribes before the daemon exists, and the simulator starts only once the
+  // daemon's State writer has matched it: no cycle goes unrecorded.
+  ipc::DdsParticipant participant(d.dds.domain, d.dds.loopback);
+  // Tagged with this run's rig: the daemon's lossless hold waits for this reader, not for another
+  // experiment's recorder on the same domain (which would release it before ours has matched).
+  ipc::DdsReader state_reader(participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kStateLossless, 256,
+                              ipc::QosExtras::UserData(protocol::RigEndpointTag(rig_name)));
+  rec.samples.reserve(expected_cycles + 16);
+  auto take = [&] {
+    state_reader.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& s) {
+      if (rig_name == s.rig) rec.samples.push_back(Decode(s));
+    });
+  };
+
+  ChildProcess& daemon = stack.StartDaemon();
+  const auto t_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  bool matched = false;
+  while (!matched && elapsed() < 15.0) {
+    if (!daemon.running()) {
+      std::fprintf(stderr, "rotorlab experiment: rotorlabd exited before the run:\n%s", Tail(daemon.Stderr(), 20).c_str());
+      return 1;
+    }
+    dds_subscription_matched_status_t st{};
+    matched = dds_get_subscription_matched_status(state_reader.handle(), &st) == DDS_RETCODE_OK && st.current_count > 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (!matched) {
+    (void)stack.StopDaemon();
+    std::fprintf(stderr, "rotorlab experiment: rotorlabd's State did not reach the recorder within 15 s (DDS domain %d)\n", d.dds.domain);
+    return 1;
+  }
+
+  char duration[32];
+  std::snprintf(duration, sizeof duration, "%.9g", sc.duration_s);
+  ChildProcess& sim = stack.StartSim({"--duration", duration, "--log", dir + "/sim.csv"});
+  const auto t_sim = std::chrono::steady_clock::now();
+  Progress progress(sc.duration_s, options.quiet);
+  // Lockstep time stands still while either end waits for the other: a lost sample or command
+  // would wait for ever. A minute without a cycle is a stall, said with what each end last said.
+  constexpr double kStallS = 60.0;
+  auto last_growth = std::chrono::steady_clock::now();
+  size_t last_count = 0;
+  bool stalled = false;
+  while (sim.running()) {
+    if (state_reader.WaitForData(0.05)) take();
+    progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count());
+    if (!daemon.running()) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (rec.samples.size() != last_count) {
+      last_count = rec.samples.size();
+      last_growth = now;
+    } else if (std::chrono::duration<double>(now - last_growth).count() > kStallS) {
+      stalled = true;
+      break;
+    }
+  }
+  if (stalled) {
+    progress.Done();
+    std::fprintf(stderr,
+                 "rotorlab experiment: the run stalled: no cycle for %.0f s after %zu recorded (t = %.9g of %.9g s); iox-roudi %s; logs in %s\n"
+                 "-- rotorlab-sim:\n%s-- rotorlabd:\n%s",
+                 kStallS, rec.samples.size(), rec.samples.empty() ? 0.0 : rec.samples.back().t, sc.duration_s,
+                 stack::ProcessRunning("iox-roudi") ? "running" : "not running", dir.c_str(), Tail(sim.Stderr(), 10).c_str(), Tail(daemon.Stderr(), 10).c_str());
+    return 1;  // the stack stops the simulator and the daemon
+  }
+  const double wall_s = wall_out = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
+  const int sim_rc = sim.WaitFor(10.0).value_or(-1);
+  // The tail of the run is still in flight from the daemon's telemetry thread.
+  const auto published = published_out = static_cast<uint64_t>(JsonNumber(sim.Stdout(), "samples", 0));
+  for (auto idle = std::chrono::steady_clock::now(); std::chrono::steady_clock::now() - idle < std::chrono::seconds(2);) {
+    const size_t before = rec.samples.size();
+    if (state_reader.WaitForData(0.05)) take();
+    if (rec.samples.size() != before) idle = std::chrono::steady_clock::now();
+    if (rec.samples.size() >= published) break;
+  }
+  progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t + period_s, wall_s);
+  progress.Done();
+  const bool daemon_alive = daemon.running();
+  const int daemon_rc = stack.StopDaemon(10.0).value_or(-1);
+  // A RouDi this run started stops with the stack, after the results are written: another
+  // experiment on the host may be using it, and it waits for that one (Stack::EnsureRoudi).
+
+  // A simulator stopped from outside (SIGTERM: its RouDi stopping, an operator) exits 0 early: the
+  // run is short, not done.
+  if (sim_rc == 0 && published < expected_cycles + 1) {
+    std::fprintf(stderr, "rotorlab experiment: the run stopped early: the simulator published %llu of %llu samples (t = %.9g of %.9g s); logs in %s\n%s%s",
+                 static_cast<unsigned long long>(published), static_cast<unsigned long long>(expected_cycles + 1),
+                 JsonNumber(sim.Stdout(), "t", 0.0), sc.duration_s, dir.c_str(), Tail(sim.Stderr(), 10).c_str(), Tail(daemon.Stderr(), 10).c_str());
+    return 1;
+  }
+  if (sim_rc != 0 || !daemon_alive || daemon_rc != 0) {
+    std::fprintf(stderr, "rotorlab experiment: the run failed (rotorlab-sim exit %d, rotorlabd %s exit %d); logs in %s\n%s%s", sim_rc,
+                 daemon_alive ? "stopped with" : "died before the end,", daemon_rc, dir.c_str(), Tail(sim.Stderr(), 10).c_str(),
+                 Tail(daemon.Stderr(), 10).c_str());
+    return 1;
+  }
+  std::sort(rec.samples.begin(), rec.samples.end(), [](const auto& a, const auto& b) { return a.cycle < b.cycle; });
+  rec.samples.erase(std::unique(rec.samples.begin(), rec.samples.end(), [](const auto& a, const auto& b) { return a.cycle == b.cycle; }),
+                    rec.samples.end());
+  return 0;
+}
+
+// The same run in this process (engine/inproc_run.hpp): the records as the daemon's State would
+// carry them, the simulator's log in DIR/sim.csv.
+int RecordInproc(const config::Scenario& sc, const config::Deployment& d, const std::string& dir, const ExperimentOptions& options, Record& rec,
+                 uint64_t& published_out, double& wall_out) {
+  const auto expected_cycles = static_cast<uint64_t>(std::llround(sc.duration_s * d.executive.rate_hz));
+  rec.samples.reserve(expected_cycles + 16);
+  engine::InprocOptions o;
+  o.sim_log_path = dir + "/sim.csv";
+  o.duration_s = sc.duration_s;
+  Progress progress(sc.duration_s, options.quiet);
+  const auto t_start = std::chrono::steady_clock::now();
+  uint64_t shown = 0;
+  const engine::InprocOutcome outcome = engine::RunInproc(d, o, [&](const daemon::TelemetryRecord& r, const char* controller) {
+    StateSample s;  // its rig stays empty: every record is this run's (the stack's recorder filters by it)
+    s.cycle = r.cycle;
+    s.t = NsToSeconds(r.t_ns);  // as the telemetry thread fills State.t
+    s.y.assign(r.y, r.y + r.n_y);
+    s.r.assign(r.r, r.r + r.n_r);
+    s.u.assign(r.u, r.u + r.n_u);
+    s.controller = controller;
+    rec.samples.push_back(std::move(s));
+    if (++shown % 1000 == 0) progress.Update(rec.samples.back().t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+  });
+  wall_out = outcome.run_s;  // the loop, as the stack's wall_s is its run (not the set-up, not the logs written after)
+  published_out = outcome.samples_published;
+  rec.true_states = outcome.states;
+  progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t + 1.0 / d.executive.rate_hz, wall_out);
+  progress.Done();
+  {
+    std::ofstream log(dir + "/engine.log");
+    for (const auto& line : outcome.log) log << line << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int RunExperiment(const ExperimentOptions& options) {
@@ -350,97 +519,22 @@ int RunExperiment(const ExperimentOptions& options) {
     return 0;
   }
   const double period_s = 1.0 / d.executive.rate_hz;
-  const auto expected_cycles = static_cast<uint64_t>(std::llround(sc.duration_s * d.executive.rate_hz));
   if (!options.quiet) {
     std::fprintf(stderr, "experiment '%s': %s, controller '%s', %.1f s at %.0f Hz, seed %llu -> %s\n", sc.title.c_str(), sc.config_path.c_str(),
                  d.rig.controller.c_str(), sc.duration_s, d.executive.rate_hz, static_cast<unsigned long long>(sc.seed), dir.c_str());
   }
 
-  // The stack: a RouDi of its own if none runs (stopped last), the daemon, then the simulator.
-  stack::Stack stack(SiblingDir(), deployment_path, dir, "", ".log");  // daemon.log, sim.log: docs/experiments.md
-  (void)stack.EnsureRoudi();
-
-  // The recorder subscribes before the daemon exists, and the simulator starts only once the
-  // daemon's State writer has matched it: no cycle goes unrecorded.
-  ipc::DdsParticipant participant(d.dds.domain, d.dds.loopback);
-  // Tagged with this run's rig: the daemon's lossless hold waits for this reader, not for another
-  // experiment's recorder on the same domain (which would release it before ours has matched).
-  ipc::DdsReader state_reader(participant, &rotorlab_msg_State_desc, ipc::kStateTopic, ipc::TopicQos::kStateLossless, 256,
-                              ipc::QosExtras::UserData(protocol::RigEndpointTag(rig_name)));
+  std::optional<stack::Stack> stack;  // the full stack's processes; destroyed last (see RecordOnStack)
   Record rec;
-  rec.samples.reserve(expected_cycles + 16);
-  auto take = [&] {
-    state_reader.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& s) {
-      if (rig_name == s.rig) rec.samples.push_back(Decode(s));
-    });
-  };
-
-  ChildProcess& daemon = stack.StartDaemon();
-  const auto t_start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
-  bool matched = false;
-  while (!matched && elapsed() < 15.0) {
-    if (!daemon.running()) {
-      std::fprintf(stderr, "rotorlab experiment: rotorlabd exited before the run:\n%s", Tail(daemon.Stderr(), 20).c_str());
-      return 1;
-    }
-    dds_subscription_matched_status_t st{};
-    matched = dds_get_subscription_matched_status(state_reader.handle(), &st) == DDS_RETCODE_OK && st.current_count > 0;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (!matched) {
-    (void)stack.StopDaemon();
-    std::fprintf(stderr, "rotorlab experiment: rotorlabd's State did not reach the recorder within 15 s (DDS domain %d)\n", d.dds.domain);
-    return 1;
-  }
-
-  char duration[32];
-  std::snprintf(duration, sizeof duration, "%.9g", sc.duration_s);
-  ChildProcess& sim = stack.StartSim({"--duration", duration, "--log", dir + "/sim.csv"});
-  const auto t_sim = std::chrono::steady_clock::now();
-  Progress progress(sc.duration_s, options.quiet);
-  while (sim.running()) {
-    if (state_reader.WaitForData(0.05)) take();
-    progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count());
-    if (!daemon.running()) break;
-  }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sim).count();
-  const int sim_rc = sim.WaitFor(10.0).value_or(-1);
-  // The tail of the run is still in flight from the daemon's telemetry thread.
-  const auto published = static_cast<uint64_t>(JsonNumber(sim.Stdout(), "samples", 0));
-  for (auto idle = std::chrono::steady_clock::now(); std::chrono::steady_clock::now() - idle < std::chrono::seconds(2);) {
-    const size_t before = rec.samples.size();
-    if (state_reader.WaitForData(0.05)) take();
-    if (rec.samples.size() != before) idle = std::chrono::steady_clock::now();
-    if (rec.samples.size() >= published) break;
-  }
-  progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t + period_s, wall_s);
-  progress.Done();
-  const bool daemon_alive = daemon.running();
-  const int daemon_rc = stack.StopDaemon(10.0).value_or(-1);
-  // A RouDi this run started stops with the stack, after the results are written: another
-  // experiment on the host may be using it, and it waits for that one (Stack::EnsureRoudi).
-
-  // A simulator stopped from outside (SIGTERM: its RouDi stopping, an operator) exits 0 early: the
-  // run is short, not done.
-  if (sim_rc == 0 && published < expected_cycles + 1) {
-    std::fprintf(stderr, "rotorlab experiment: the run stopped early: the simulator published %llu of %llu samples (t = %.9g of %.9g s); logs in %s\n%s%s",
-                 static_cast<unsigned long long>(published), static_cast<unsigned long long>(expected_cycles + 1),
-                 JsonNumber(sim.Stdout(), "t", 0.0), sc.duration_s, dir.c_str(), Tail(sim.Stderr(), 10).c_str(), Tail(daemon.Stderr(), 10).c_str());
-    return 1;
-  }
-  if (sim_rc != 0 || !daemon_alive || daemon_rc != 0) {
-    std::fprintf(stderr, "rotorlab experiment: the run failed (rotorlab-sim exit %d, rotorlabd %s exit %d); logs in %s\n%s%s", sim_rc,
-                 daemon_alive ? "stopped with" : "died before the end,", daemon_rc, dir.c_str(), Tail(sim.Stderr(), 10).c_str(),
-                 Tail(daemon.Stderr(), 10).c_str());
-    return 1;
-  }
-  std::sort(rec.samples.begin(), rec.samples.end(), [](const auto& a, const auto& b) { return a.cycle < b.cycle; });
-  rec.samples.erase(std::unique(rec.samples.begin(), rec.samples.end(), [](const auto& a, const auto& b) { return a.cycle == b.cycle; }),
-                    rec.samples.end());
+  uint64_t published = 0;
+  double wall_s = 0.0;
+  const int failed = options.engine == Engine::kInproc ? RecordInproc(sc, d, dir, options, rec, published, wall_s)
+                                                       : RecordOnStack(sc, d, dir, deployment_path, rig_name, options, stack, rec, published, wall_s);
+  if (failed != 0) return failed;
   rec.lost = published > rec.samples.size() ? published - rec.samples.size() : 0;
 
-  AddTrueOutputs(rec, dir + "/sim.csv", *simulated_plant, period_s);
+  if (rec.true_states.empty()) rec.true_states = StatesFromLog(dir + "/sim.csv", *simulated_plant);
+  AddTrueOutputs(rec, rec.true_states, *simulated_plant, period_s);
   WriteData(dir + "/data.csv", rec, *plant);
   std::ofstream(dir + "/metrics.json") << Metrics(sc, resolved.rig, rec, *plant, period_s, wall_s);
   std::vector<std::pair<double, std::string>> changes;

@@ -1,6 +1,8 @@
 // rotorlab: the command-line DDS client of rotorlabd, and the plant model tools. See docs/cli.md.
 #include <CLI/CLI.hpp>
 
+#include <map>
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -167,12 +169,15 @@ int main(int argc, char** argv) {
   // Experiments: the whole stack in lockstep, started and stopped by this process.
   rotorlab::tools::ExperimentOptions experiment;
   bool no_plots = false;
-  auto* exp = app.add_subcommand("experiment", "run a scenario on the whole stack in lockstep; write data.csv, metrics.json and plots");
+  auto* exp = app.add_subcommand("experiment", "run a scenario in lockstep (the whole stack, or --engine inproc); write data.csv, metrics.json and plots");
   exp->add_option("scenario", experiment.scenario, "scenario file (docs/experiments.md)")->required();
   exp->add_option("--out", experiment.out_dir, "output directory (created)")->required();
   exp->add_flag("--no-plots", no_plots, "skip the PNG plots");
   exp->add_flag("-q,--quiet", experiment.quiet, "no progress bar");
   exp->add_flag("--check", experiment.check, "validate the scenario and configure its controllers; start nothing");
+  exp->add_option("--engine", experiment.engine, "stack (default): RouDi, rotorlabd, rotorlab-sim; inproc: the same simulator and control loop in this process")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, rotorlab::tools::Engine>{{"stack", rotorlab::tools::Engine::kStack},
+                                                                                       {"inproc", rotorlab::tools::Engine::kInproc}}));
 
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;

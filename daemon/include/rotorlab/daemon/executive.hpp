@@ -35,6 +35,12 @@
 
 namespace rotorlab::daemon {
 
+/// The units' settings from the deployment, as the Executive (and the in-process engine,
+/// engine/inproc_run.hpp) builds them. Not realtime-safe.
+SafetyLimits SafetyLimitsOf(const config::Deployment& d, uint32_t n_y);
+SwapLimits SwapLimitsOf(const config::Deployment& d);
+LoopSettings LoopSettingsOf(const config::Deployment& d);
+
 struct ExecutiveOptions {
   std::string plugin_dir;   ///< overrides the config; empty = config or default
   int dds_domain = -1;      ///< overrides the config; −1 = config
