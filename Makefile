@@ -34,6 +34,7 @@ bench: build
 	$(BUILD)/bench/bench_plant_step
 	bench/lockstep.sh $(BUILD) 60
 	bench/engines.sh $(BUILD) 5
+	bench/campaign.sh $(BUILD) 60
 	bench/latency.sh --build $(BUILD) --seconds 60
 	bench/swap.sh $(BUILD) 5000
 	$(BUILD)/bench/bench_plugin_update

@@ -1,5 +1,5 @@
-rotorlab_library(config SOURCES src/deployment.cpp src/excitation_tables.cpp src/includes.cpp src/scenario.cpp src/section.cpp src/variant.cpp PUBLIC_DEPS rotorlab::common rotorlab::control PRIVATE_DEPS tomlplusplus::tomlplusplus)
-rotorlab_unit_test(config_unit_tests SOURCES tests/deployment_test.cpp tests/scenario_test.cpp tests/variant_test.cpp DEPS rotorlab::config)
+rotorlab_library(config SOURCES src/deployment.cpp src/excitation_tables.cpp src/includes.cpp src/scenario.cpp src/campaign.cpp src/section.cpp src/variant.cpp PUBLIC_DEPS rotorlab::common rotorlab::control PRIVATE_DEPS tomlplusplus::tomlplusplus)
+rotorlab_unit_test(config_unit_tests SOURCES tests/deployment_test.cpp tests/scenario_test.cpp tests/campaign_test.cpp tests/variant_test.cpp DEPS rotorlab::config)
 if(TARGET config_unit_tests)
   target_compile_definitions(config_unit_tests PRIVATE ROTORLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -19,6 +19,7 @@ packages=(
   debootstrap systemd-container lintian
   libssl-dev nlohmann-json3-dev
   libceres-dev
+  slurm-wlm munge
   clang libclang-rt-14-dev clang-19
   chromium
 )

@@ -139,6 +139,12 @@ set_tests_properties(integration_thrust_stand PROPERTIES FIXTURES_REQUIRED roudi
 # The in-process engine's data.csv byte-identical to the full stack's, for every shipped plugin.
 add_test(NAME integration_inproc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/inproc_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_inproc PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
+# Campaigns: runs.csv and summary.json, reproducible with any number of workers, failures counted.
+add_test(NAME integration_campaign COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/campaign_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_campaign PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
+# The same campaign through a real single-node Slurm (munged, slurmctld, slurmd started by the test).
+add_test(NAME integration_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/slurm_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_slurm PROPERTIES LABELS integration TIMEOUT 300)
 add_test(NAME integration_netns_rtps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/netns_rtps.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 120)
 # The web ground station in headless Chromium: plots update, the operator's setpoint is followed.

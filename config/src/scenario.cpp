@@ -14,36 +14,13 @@
 namespace rotorlab::config {
 namespace {
 
+using detail::NumberArray;
+using detail::NumberOr;
 using detail::ParseToml;
 using detail::ReadText;
 using detail::Section;
-
-/// The sub-table `key` of `parent`, created if absent. @throws ConfigError if it is not a table.
-toml::table& SubTable(toml::table& parent, const std::string& key, const std::string& file, const std::string& key_path) {
-  if (!parent.contains(key)) parent.insert(key, toml::table{});
-  toml::table* t = parent.get(key)->as_table();
-  if (t == nullptr) throw ConfigError(file, static_cast<int>(parent.get(key)->source().begin.line), key_path, "expected a table");
-  return *t;
-}
-
-toml::array& SubArray(toml::table& parent, const std::string& key, const std::string& file, const std::string& key_path) {
-  if (!parent.contains(key)) parent.insert(key, toml::array{});
-  toml::array* a = parent.get(key)->as_array();
-  if (a == nullptr) throw ConfigError(file, static_cast<int>(parent.get(key)->source().begin.line), key_path, "expected an array of tables");
-  return *a;
-}
-
-toml::array NumberArray(const std::vector<double>& values) {
-  toml::array a;
-  for (double v : values) a.push_back(v);
-  return a;
-}
-
-double NumberOr(const toml::node* node, double fallback) {
-  if (node == nullptr) return fallback;
-  if (node->is_integer()) return static_cast<double>(*node->value<int64_t>());
-  return node->value<double>().value_or(fallback);
-}
+using detail::SubArray;
+using detail::SubTable;
 
 }  // namespace
 

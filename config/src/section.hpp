@@ -64,4 +64,13 @@ std::string ReadText(const std::string& path);
 /// TOML text parsed. @throws ConfigError naming `source_name` and the line of the syntax error.
 toml::table ParseToml(const std::string& text, const std::string& source_name);
 
+/// Editing a parsed file (a derived deployment, a campaign's run scenario):
+/// the sub-table `key` of `parent`, created if absent. @throws ConfigError if it is not a table.
+toml::table& SubTable(toml::table& parent, const std::string& key, const std::string& file, const std::string& key_path);
+/// The array of tables `key` of `parent`, created if absent. @throws ConfigError if it is not one.
+toml::array& SubArray(toml::table& parent, const std::string& key, const std::string& file, const std::string& key_path);
+toml::array NumberArray(const std::vector<double>& values);
+/// A number (integer or float) node's value; `fallback` if absent or not a number.
+double NumberOr(const toml::node* node, double fallback);
+
 }  // namespace rotorlab::config::detail

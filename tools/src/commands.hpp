@@ -76,6 +76,21 @@ struct ExperimentOptions {
 };
 int RunExperiment(const ExperimentOptions& options);
 
+/// `rotorlab campaign SPEC --out DIR` (docs/campaigns.md): exit 0 every run ran (some may have
+/// failed the criteria: counted in summary.json), 1 a run could not run, 2 the spec refused.
+struct CampaignOptions {
+  std::string spec;
+  std::string out_dir;
+  int workers = 0;  ///< 0: one per CPU
+  Engine engine = Engine::kInproc;
+  bool plots = true;
+  bool quiet = false;
+  bool slurm = false;  ///< the runs as a Slurm job array (sbatch --wait), gathered here
+  int task = -1;       ///< >= 0: one task of that array (its share of the prepared runs), nothing gathered
+  int tasks = 0;
+};
+int RunCampaign(const CampaignOptions& options);
+
 /// `rotorlab identify DATA... --config DEPLOYMENT --params NAME,...` (docs/identification.md): exit 0,
 /// 1 the estimation failed (not identifiable, the solver failed), 2 bad input (a file, a name).
 struct IdentifyOptions {
@@ -96,6 +111,10 @@ int RunIdentify(const IdentifyOptions& options);
 /// gnuplot; the script is kept as DIR/plot.gp. `changes`: when the active controller changed, drawn
 /// as vertical lines. False (and a message) if the file has no y_*/u_* columns or gnuplot failed.
 bool WritePlots(const std::string& csv, const std::string& dir, const std::string& title, const std::vector<std::pair<double, std::string>>& changes);
+/// `s` inside a single-quoted gnuplot string (a quote doubled).
+std::string GnuplotQuoted(const std::string& s);
+/// gnuplot SCRIPT, its output in DIR/plot.out and plot.log; false (said on stderr) if it failed.
+bool RunGnuplot(const std::string& script, const std::string& dir);
 
 /// `rotorlab plot FILE [--out DIR]`: exit 0, 1 if it could not plot.
 int RunPlot(const std::string& csv, const std::string& out_dir);

@@ -1,10 +1,9 @@
 // rotorlab: the command-line DDS client of rotorlabd, and the plant model tools. See docs/cli.md.
 #include <CLI/CLI.hpp>
 
-#include <map>
-
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "commands.hpp"
@@ -167,6 +166,8 @@ int main(int argc, char** argv) {
   controller_check_cmd->add_flag("--json", controller_check.json, "print the report as JSON");
 
   // Experiments: the whole stack in lockstep, started and stopped by this process.
+  // --engine of `experiment` and `campaign`.
+  const std::map<std::string, rotorlab::tools::Engine> kEngines{{"stack", rotorlab::tools::Engine::kStack}, {"inproc", rotorlab::tools::Engine::kInproc}};
   rotorlab::tools::ExperimentOptions experiment;
   bool no_plots = false;
   auto* exp = app.add_subcommand("experiment", "run a scenario in lockstep (the whole stack, or --engine inproc); write data.csv, metrics.json and plots");
@@ -176,8 +177,25 @@ int main(int argc, char** argv) {
   exp->add_flag("-q,--quiet", experiment.quiet, "no progress bar");
   exp->add_flag("--check", experiment.check, "validate the scenario and configure its controllers; start nothing");
   exp->add_option("--engine", experiment.engine, "stack (default): RouDi, rotorlabd, rotorlab-sim; inproc: the same simulator and control loop in this process")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, rotorlab::tools::Engine>{{"stack", rotorlab::tools::Engine::kStack},
-                                                                                       {"inproc", rotorlab::tools::Engine::kInproc}}));
+      ->transform(CLI::CheckedTransformer(kEngines))->option_text("stack|inproc");
+
+  // Campaigns: one scenario many times, each run with its own draw (docs/campaigns.md).
+  rotorlab::tools::CampaignOptions campaign;
+  bool campaign_no_plots = false;
+  auto* campaign_cmd = app.add_subcommand("campaign", "run a scenario many times with drawn parameters and noise; write runs.csv, summary.json and plots");
+  campaign_cmd->add_option("spec", campaign.spec, "campaign file (docs/campaigns.md)")->required();
+  campaign_cmd->add_option("--out", campaign.out_dir, "output directory (created)")->required();
+  campaign_cmd->add_option("--workers", campaign.workers, "runs at a time (default: one per CPU)")->check(CLI::PositiveNumber);
+  campaign_cmd->add_option("--engine", campaign.engine, "inproc (default): each run in one process; stack: RouDi, rotorlabd, rotorlab-sim")
+      ->transform(CLI::CheckedTransformer(kEngines))->option_text("stack|inproc");
+  campaign_cmd->add_flag("--no-plots", campaign_no_plots, "skip the PNG plots");
+  campaign_cmd->add_flag("-q,--quiet", campaign.quiet, "no progress bar");
+  campaign_cmd->add_flag("--slurm", campaign.slurm, "run as a Slurm job array (sbatch; --workers tasks, default 16), then gather here");
+  auto* task_opt = campaign_cmd->add_option("--task", campaign.task, "(a Slurm array task's) run the prepared runs K, K + N, ... and gather nothing")
+                       ->check(CLI::NonNegativeNumber);
+  campaign_cmd->add_option("--tasks", campaign.tasks, "(with --task) N, the array's size")->check(CLI::PositiveNumber)->needs(task_opt);
+  task_opt->needs("--tasks");
+  task_opt->excludes("--slurm");
 
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;
@@ -282,6 +300,10 @@ int main(int argc, char** argv) {
         }
       }
       return rotorlab::tools::RunIdentify(identify);
+    }
+    if (campaign_cmd->parsed()) {
+      campaign.plots = !campaign_no_plots;
+      return rotorlab::tools::RunCampaign(campaign);
     }
     if (design->parsed()) return rotorlab::tools::RunDesign(design_config, design_controller, design_surface ? "surface" : design_what, design_json);
     if (plant_info->parsed()) return rotorlab::tools::RunPlantInfo(plant);

@@ -12,9 +12,8 @@
 #include "rotorlab/common/child_process.hpp"
 
 namespace rotorlab::tools {
-namespace {
 
-std::string Escaped(const std::string& s) {
+std::string GnuplotQuoted(const std::string& s) {
   std::string out;
   for (char c : s) {
     if (c == '\'') out += "''";
@@ -22,6 +21,21 @@ std::string Escaped(const std::string& s) {
   }
   return out;
 }
+
+bool RunGnuplot(const std::string& script, const std::string& dir) {
+  ChildProcess gnuplot({"gnuplot", script}, dir + "/plot.out", dir + "/plot.log");
+  const int rc = gnuplot.WaitFor(120.0).value_or(-1);
+  if (rc != 0) {
+    std::fprintf(stderr, "rotorlab: gnuplot failed (exit %d; is gnuplot-nox installed? scripts/install-deps.sh installs it): %s\n", rc,
+                 gnuplot.Stderr().c_str());
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+const auto& Escaped = GnuplotQuoted;
 
 struct Column {
   std::string name, unit;
@@ -106,14 +120,7 @@ bool WritePlots(const std::string& csv, const std::string& dir, const std::strin
   gp << "unset multiplot\n";
   const std::string script = dir + "/plot.gp";
   std::ofstream(script) << gp.str();
-  ChildProcess gnuplot({"gnuplot", script}, dir + "/plot.out", dir + "/plot.log");
-  const int rc = gnuplot.WaitFor(120.0).value_or(-1);
-  if (rc != 0) {
-    std::fprintf(stderr, "rotorlab: gnuplot failed (exit %d; is gnuplot-nox installed? scripts/install-deps.sh installs it): %s\n", rc,
-                 gnuplot.Stderr().c_str());
-    return false;
-  }
-  return true;
+  return RunGnuplot(script, dir);
 }
 
 }  // namespace rotorlab::tools
