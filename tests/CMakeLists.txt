@@ -142,6 +142,9 @@ set_tests_properties(integration_inproc PROPERTIES FIXTURES_REQUIRED roudi LABEL
 # Campaigns: runs.csv and summary.json, reproducible with any number of workers, failures counted.
 add_test(NAME integration_campaign COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/campaign_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_campaign PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
+# A recorded run through its own controller (every command back) and another.
+add_test(NAME integration_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/replay_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_replay PROPERTIES LABELS integration TIMEOUT 300)
 # The same campaign through a real single-node Slurm (munged, slurmctld, slurmd started by the test).
 add_test(NAME integration_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/slurm_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_slurm PROPERTIES LABELS integration TIMEOUT 300)

@@ -1,6 +1,6 @@
 add_subdirectory(web)
 
-add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp src/command.cpp src/design.cpp src/experiment.cpp src/campaign.cpp src/plot.cpp src/record.cpp src/events.cpp src/web_bridge.cpp src/controller.cpp src/scaffold.cpp src/identify.cpp)
+add_executable(rotorlab src/main.cpp src/dds_client.cpp src/monitor.cpp src/status.cpp src/plant.cpp src/command.cpp src/design.cpp src/experiment.cpp src/campaign.cpp src/replay.cpp src/plot.cpp src/record.cpp src/events.cpp src/web_bridge.cpp src/controller.cpp src/scaffold.cpp src/identify.cpp)
 target_include_directories(rotorlab PRIVATE src)
 # The CLI sits beside the daemon, never above it: the protocol for commands, the plugin host for
 # `rotorlab design` and `experiment --check` (they configure plugins as rotorlabd does), plants/

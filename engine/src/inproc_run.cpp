@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -152,59 +153,43 @@ class SteppedSimulator final : public daemon::SensorSource, public daemon::Comma
   bool unanswered_ = false;
 };
 
-}  // namespace
-
-InprocOutcome RunInproc(const config::Deployment& deployment, const InprocOptions& options, const RecordSink& sink) {
-  if (deployment.executive.timing != config::Timing::kLockstep) {
-    throw std::runtime_error("the in-process engine runs lockstep deployments (executive.timing = \"lockstep\"), not \"" +
-                             std::string(config::TimingName(deployment.executive.timing)) + "\"");
+// rotorlabd's side, as the Executive wires it (daemon/src/executive.cpp), without its threads:
+// what both the simulated run and the replay drive with their own sensor source and command sink.
+class LoopWiring {
+ public:
+  LoopWiring(const config::Deployment& deployment, const std::string& plugin_dir)
+      : d_(deployment),
+        plant_(plants::MakeDeploymentPlant(d_)),
+        rig_((plants::ResolveEnvelope(d_, *plant_), host::RigShapeOf(d_, *plant_))),
+        supervisor_(daemon::SafetyLimitsOf(d_, rig_.n_y)),
+        ring_(std::make_unique<daemon::TelemetryRing>()),
+        store_(d_, rig_, host::PluginSearchPath(d_, plugin_dir)) {
+    plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
+    std::copy(d_.rig.reference.begin(), d_.rig.reference.end(), reference_);
+    host::ControllerInstance* initial = store_.Create(*d_.FindController(d_.rig.controller));
+    const uint32_t initial_slot = names_.Assign(d_.rig.controller);
+    requests_ = std::make_unique<daemon::RequestPort>(mailbox_, events_, daemon::PrepareSchedule(d_, store_, names_));
+    excitation_ = std::make_unique<daemon::ExcitationSchedule>(d_.excitation, plant_->input_names(), d_.executive.rate_hz);
+    engine_ = std::make_unique<daemon::SwapEngine>(rig_, daemon::SwapLimitsOf(d_), supervisor_, *requests_, events_, names_, stats_, timing_, safe_u_,
+                                                   initial, initial_slot);
   }
-  if (!(options.duration_s > 0)) throw std::runtime_error("the in-process engine needs a duration > 0");
-  InprocOutcome outcome;
 
-  // rotorlabd's side, as the Executive wires it (daemon/src/executive.cpp), without its threads.
-  config::Deployment d = deployment;
-  const std::unique_ptr<plants::Plant> plant = plants::MakeDeploymentPlant(d);
-  plants::ResolveEnvelope(d, *plant);
-  const host::RigShape rig = host::RigShapeOf(d, *plant);
-  double safe_u[ipc::kMaxChannels] = {};
-  double reference[ipc::kMaxChannels] = {};
-  plant->SafeInput(std::span<double>(safe_u, rig.n_u));
-  std::copy(d.rig.reference.begin(), d.rig.reference.end(), reference);
-  daemon::SafetySupervisor supervisor(daemon::SafetyLimitsOf(d, rig.n_y));
-  daemon::LoopStats stats;
-  daemon::LoopTiming timing;
-  auto ring = std::make_unique<daemon::TelemetryRing>();
-  daemon::RtMailbox mailbox;
-  daemon::RtEventQueue events;
-  daemon::ControllerNames names;
-  daemon::ControllerStore store(d, rig, host::PluginSearchPath(d, options.plugin_dir));
-  host::ControllerInstance* initial = store.Create(*d.FindController(d.rig.controller));
-  const uint32_t initial_slot = names.Assign(d.rig.controller);
-  daemon::RequestPort requests(mailbox, events, daemon::PrepareSchedule(d, store, names));
-  daemon::ExcitationSchedule excitation(d.excitation, plant->input_names(), d.executive.rate_hz);
-  daemon::SwapEngine engine(rig, daemon::SwapLimitsOf(d), supervisor, requests, events, names, stats, timing, safe_u, initial, initial_slot);
-
-  // rotorlab-sim's side, from the deployment as it reads it.
-  sim::Simulator simulator(deployment);
-  PeriodLog period_log(simulator, static_cast<size_t>(std::llround(options.duration_s / simulator.period_s())) + 2);
+  [[nodiscard]] const host::RigShape& rig() const noexcept { return rig_; }
 
   // Between two cycles, what rotorlabd's other threads do: the records out (as State), the RT
   // events handled (retired controllers destroyed, faults and rollbacks said).
-  auto between_cycles = [&] {
+  void BetweenCycles(const RecordSink& sink, InprocOutcome& outcome) {
     daemon::TelemetryRecord rec;
-    while (ring->try_pop(rec)) {
-      sink(rec, names.Name(rec.controller_slot));
+    while (ring_->try_pop(rec)) {
+      sink(rec, names_.Name(rec.controller_slot));
       ++outcome.cycles;
     }
     daemon::RtEvent e;
-    while (events.TryPop(e)) {
+    while (events_.TryPop(e)) {
       switch (e.kind) {
-        case daemon::RtEvent::Kind::kRetire: store.Destroy(e.instance); break;
+        case daemon::RtEvent::Kind::kRetire: store_.Destroy(e.instance); break;
         case daemon::RtEvent::Kind::kReleaseBlock: e.instance->ReleaseParams(e.block); break;
-        case daemon::RtEvent::Kind::kFault:
-          outcome.log.push_back(fmt::format("cycle {}: fault {}", e.cycle, daemon::FaultName(e.fault.fault)));
-          break;
+        case daemon::RtEvent::Kind::kFault: outcome.log.push_back(fmt::format("cycle {}: fault {}", e.cycle, daemon::FaultName(e.fault.fault))); break;
         case daemon::RtEvent::Kind::kRolledBack:
           outcome.log.push_back(fmt::format("cycle {}: controller '{}' rolled back ({})", e.cycle, e.instance->name(), daemon::FaultName(e.reason)));
           break;
@@ -214,21 +199,93 @@ InprocOutcome RunInproc(const config::Deployment& deployment, const InprocOption
         default: break;
       }
     }
-  };
-  std::atomic<bool> stop{false};
-  SteppedSimulator ends(simulator, period_log, rig.n_y, rig.n_u, options.duration_s, stop, between_cycles);
-  daemon::LoopSettings settings = daemon::LoopSettingsOf(d);
-  settings.lossless_telemetry = false;  // drained before every cycle: the ring never fills
-  daemon::ControlLoop loop(rig, settings, ends, ends, supervisor, engine, requests, excitation, events, daemon::LoopOutputs{*ring, stats, timing},
-                           safe_u, reference);
-  try {
-    rt::PrepareGuardedThread();  // as the daemon's RT thread: a controller's crash is caught, not fatal
-  } catch (const std::exception&) {
   }
-  const auto t_run = std::chrono::steady_clock::now();
-  loop.Run(0, stop);
-  between_cycles();
-  outcome.run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count();
+
+  // The daemon's loop on these ends until `stop` (which the sensor source sets); returns the
+  // loop's wall time [s].
+  double Run(daemon::SensorSource& sensor, daemon::CommandSink& commands, std::atomic<bool>& stop) {
+    daemon::LoopSettings settings = daemon::LoopSettingsOf(d_);
+    settings.lossless_telemetry = false;  // drained before every cycle: the ring never fills
+    daemon::ControlLoop loop(rig_, settings, sensor, commands, supervisor_, *engine_, *requests_, *excitation_, events_,
+                             daemon::LoopOutputs{*ring_, stats_, timing_}, safe_u_, reference_);
+    try {
+      rt::PrepareGuardedThread();  // as the daemon's RT thread: a controller's crash is caught, not fatal
+    } catch (const std::exception&) {
+    }
+    const auto t_run = std::chrono::steady_clock::now();
+    loop.Run(0, stop);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count();
+  }
+
+ private:
+  config::Deployment d_;
+  std::unique_ptr<plants::Plant> plant_;
+  host::RigShape rig_;
+  double safe_u_[ipc::kMaxChannels] = {};
+  double reference_[ipc::kMaxChannels] = {};
+  daemon::SafetySupervisor supervisor_;
+  daemon::LoopStats stats_;
+  daemon::LoopTiming timing_;
+  std::unique_ptr<daemon::TelemetryRing> ring_;
+  daemon::RtMailbox mailbox_;
+  daemon::RtEventQueue events_;
+  daemon::ControllerNames names_;
+  daemon::ControllerStore store_;
+  std::unique_ptr<daemon::RequestPort> requests_;
+  std::unique_ptr<daemon::ExcitationSchedule> excitation_;
+  std::unique_ptr<daemon::SwapEngine> engine_;
+};
+
+// A recording's rows as the loop's samples, one per cycle, stamped with their time from the
+// first row; the commands go nowhere (the records carry them).
+class RecordedSensor final : public daemon::SensorSource, public daemon::CommandSink {
+ public:
+  RecordedSensor(const ReplayInput& in, std::atomic<bool>& stop, std::function<void()> between_cycles)
+      : in_(in), stop_(stop), between_cycles_(std::move(between_cycles)) {}
+  bool WaitForData(int64_t /*timeout_ns*/) noexcept override {
+    between_cycles_();
+    if (next_ < in_.t_s.size()) return true;
+    stop_.store(true, std::memory_order_relaxed);
+    return false;
+  }
+  bool TakeNewest(ipc::SensorSample& out) noexcept override {
+    if (next_ >= in_.t_s.size()) return false;
+    out = ipc::SensorSample{};
+    out.seq = next_ + 1;
+    out.t_sample_ns = std::llround((in_.t_s[next_] - in_.t_s.front()) * 1e9);
+    out.n = static_cast<uint32_t>(in_.y.size());
+    for (size_t i = 0; i < in_.y.size(); ++i) out.y[i] = in_.y[i][next_];
+    ++next_;
+    return true;
+  }
+  bool Publish(const ipc::ActuatorCommand& /*command*/) noexcept override { return true; }
+
+ private:
+  const ReplayInput& in_;
+  std::atomic<bool>& stop_;
+  std::function<void()> between_cycles_;
+  size_t next_ = 0;
+};
+
+}  // namespace
+
+InprocOutcome RunInproc(const config::Deployment& deployment, const InprocOptions& options, const RecordSink& sink) {
+  if (deployment.executive.timing != config::Timing::kLockstep) {
+    throw std::runtime_error("the in-process engine runs lockstep deployments (executive.timing = \"lockstep\"), not \"" +
+                             std::string(config::TimingName(deployment.executive.timing)) + "\"");
+  }
+  if (!(options.duration_s > 0)) throw std::runtime_error("the in-process engine needs a duration > 0");
+  InprocOutcome outcome;
+  LoopWiring wiring(deployment, options.plugin_dir);
+  const host::RigShape& rig = wiring.rig();
+
+  // rotorlab-sim's side, from the deployment as it reads it.
+  sim::Simulator simulator(deployment);
+  PeriodLog period_log(simulator, static_cast<size_t>(std::llround(options.duration_s / simulator.period_s())) + 2);
+  std::atomic<bool> stop{false};
+  SteppedSimulator ends(simulator, period_log, rig.n_y, rig.n_u, options.duration_s, stop, [&] { wiring.BetweenCycles(sink, outcome); });
+  outcome.run_s = wiring.Run(ends, ends, stop);
+  wiring.BetweenCycles(sink, outcome);
   if (ends.unanswered()) throw std::runtime_error("the in-process loop did not answer sample " + std::to_string(ends.samples()));
   outcome.samples_published = ends.samples();
   outcome.state_size = simulator.state().size();
@@ -237,6 +294,45 @@ InprocOutcome RunInproc(const config::Deployment& deployment, const InprocOption
     sim::SimLog log(options.sim_log_path, simulator.plant());
     period_log.Write(log);
   }
+  return outcome;
+}
+
+InprocOutcome RunReplay(const config::Deployment& deployment, const std::string& controller, const ReplayInput& in, const RecordSink& sink) {
+  config::Deployment d = deployment;
+  if (d.FindController(controller) == nullptr) throw std::runtime_error("the deployment " + d.path + " has no controller '" + controller + "'");
+  if (in.t_s.empty()) throw std::runtime_error("nothing to replay: no rows");
+  // Lockstep on the recording's time: a cycle per row, nothing but its samples.
+  d.executive.timing = config::Timing::kLockstep;
+  d.sim.mode = config::SimMode::kLockstep;
+  d.rig.controller = controller;
+  d.schedule.clear();
+  d.excitation.clear();  // the replayed controller's own output: a recorded excitation is in the recorded u only
+  auto reference_at = [&](size_t k) {
+    std::vector<double> r;
+    for (const auto& channel : in.r) r.push_back(channel[k]);
+    return r;
+  };
+  if (!in.r.empty()) {
+    d.rig.reference = reference_at(0);
+    // Each change of the recorded reference applied at its row's cycle, without a ramp (the
+    // recording shows the reference the loop had, ramps included).
+    for (size_t k = 1; k < in.t_s.size(); ++k) {
+      if (reference_at(k) == reference_at(k - 1)) continue;
+      config::ScheduledAction a;
+      a.kind = config::ScheduledAction::Kind::kReference;
+      a.t_s = static_cast<double>(k) / d.executive.rate_hz;  // PrepareSchedule puts t_s at cycle round(t_s · rate) + 1 = k + 1
+      a.reference = reference_at(k);
+      a.ramp_s = 0.0;
+      d.schedule.push_back(a);
+    }
+  }
+  InprocOutcome outcome;
+  LoopWiring wiring(d, "");
+  std::atomic<bool> stop{false};
+  RecordedSensor ends(in, stop, [&] { wiring.BetweenCycles(sink, outcome); });
+  outcome.run_s = wiring.Run(ends, ends, stop);
+  wiring.BetweenCycles(sink, outcome);
+  outcome.samples_published = in.t_s.size();
   return outcome;
 }
 

@@ -1,5 +1,6 @@
 #include "rotorlab/ident/recording.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -54,10 +55,18 @@ Recording ReadRecording(const std::string& path, std::span<const std::string_vie
   for (auto name : outputs) y_cols.push_back(column("y_" + std::string(name)));
   r.u.assign(u_cols.size(), {});
   r.y.assign(y_cols.size(), {});
+  std::vector<size_t> r_cols;
+  for (auto name : outputs) {
+    const auto it = std::find(table.columns.begin(), table.columns.end(), "r_" + std::string(name));
+    if (it != table.columns.end()) r_cols.push_back(static_cast<size_t>(it - table.columns.begin()));
+  }
+  if (r_cols.size() != y_cols.size()) r_cols.clear();
+  r.r.assign(r_cols.size(), {});
   for (const auto& row : table.rows) {
     r.t_s.push_back(row[t_col]);
     for (size_t i = 0; i < u_cols.size(); ++i) r.u[i].push_back(row[u_cols[i]]);
     for (size_t i = 0; i < y_cols.size(); ++i) r.y[i].push_back(row[y_cols[i]]);
+    for (size_t i = 0; i < r_cols.size(); ++i) r.r[i].push_back(row[r_cols[i]]);
   }
   if (r.samples() < 100) throw std::runtime_error(path + ": " + std::to_string(r.samples()) + " rows; identification needs at least 100");
   r.period_s = (r.t_s.back() - r.t_s.front()) / static_cast<double>(r.samples() - 1);

@@ -91,6 +91,18 @@ struct CampaignOptions {
 };
 int RunCampaign(const CampaignOptions& options);
 
+/// `rotorlab replay RECORDING --config DEPLOYMENT --controller NAME` (docs/experiments.md "Replay"):
+/// exit 0; 2 bad input (a file, a controller, a recording at another rate).
+struct ReplayOptions {
+  std::string recording;
+  std::string config;
+  std::string controller;
+  std::string out_dir;  ///< empty: RECORDING's directory/replay-NAME
+  bool json = false;
+  bool plots = true;
+};
+int RunReplayCommand(const ReplayOptions& options);
+
 /// `rotorlab identify DATA... --config DEPLOYMENT --params NAME,...` (docs/identification.md): exit 0,
 /// 1 the estimation failed (not identifiable, the solver failed), 2 bad input (a file, a name).
 struct IdentifyOptions {

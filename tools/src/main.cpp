@@ -197,6 +197,17 @@ int main(int argc, char** argv) {
   task_opt->needs("--tasks");
   task_opt->excludes("--slurm");
 
+  // Replay: a recorded run through another controller, open loop, in process.
+  rotorlab::tools::ReplayOptions replay;
+  bool replay_no_plots = false;
+  auto* replay_cmd = app.add_subcommand("replay", "feed a recorded run's measurements and references through another controller; what it would have commanded");
+  replay_cmd->add_option("recording", replay.recording, "an experiment's data.csv or a `rotorlab record` CSV (every cycle)")->required();
+  replay_cmd->add_option("-c,--config", replay.config, "the deployment whose controller to replay")->required();
+  replay_cmd->add_option("--controller", replay.controller, "a controller of the deployment ([controllers.NAME])")->required();
+  replay_cmd->add_option("--out", replay.out_dir, "output directory (default: the recording's directory/replay-NAME)");
+  replay_cmd->add_flag("--json", replay.json, "the differences as one JSON object");
+  replay_cmd->add_flag("--no-plots", replay_no_plots, "skip replay.png");
+
   // Model tools: no rig, no DDS.
   rotorlab::tools::PlantOptions plant;
   auto* plant_cmd = app.add_subcommand("plant", "the plant models: info, linearize, trim");
@@ -300,6 +311,10 @@ int main(int argc, char** argv) {
         }
       }
       return rotorlab::tools::RunIdentify(identify);
+    }
+    if (replay_cmd->parsed()) {
+      replay.plots = !replay_no_plots;
+      return rotorlab::tools::RunReplayCommand(replay);
     }
     if (campaign_cmd->parsed()) {
       campaign.plots = !campaign_no_plots;

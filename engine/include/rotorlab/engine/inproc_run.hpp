@@ -48,4 +48,19 @@ using RecordSink = std::function<void(const daemon::TelemetryRecord& record, con
 /// load, a deployment that is not lockstep).
 InprocOutcome RunInproc(const config::Deployment& deployment, const InprocOptions& options, const RecordSink& sink);
 
+/// A recorded run to replay (`rotorlab replay`): its rows' times [s] and, per channel, the measured
+/// outputs and the references (empty: the deployment's reference throughout).
+struct ReplayInput {
+  std::vector<double> t_s;
+  std::vector<std::vector<double>> y;  ///< [output][row]
+  std::vector<std::vector<double>> r;  ///< [output][row], or empty
+};
+
+/// Feeds the recording's measurements and references through `controller` of `deployment`, open
+/// loop, a cycle per row on the same loop (supervisor, limits, the plugin's update) as RunInproc,
+/// calling `sink` for every cycle: its u is what that controller would have commanded. The
+/// deployment's schedule and excitation are not applied (the recorded references are). @throws as
+/// RunInproc, and for a controller the deployment does not have.
+InprocOutcome RunReplay(const config::Deployment& deployment, const std::string& controller, const ReplayInput& in, const RecordSink& sink);
+
 }  // namespace rotorlab::engine

@@ -17,6 +17,7 @@ struct Recording {
   std::vector<double> t_s;
   std::vector<std::vector<double>> u;  ///< [input][sample]
   std::vector<std::vector<double>> y;  ///< [output][sample]
+  std::vector<std::vector<double>> r;  ///< [output][sample]: the references, if the file has every r_NAME; else empty
   [[nodiscard]] size_t samples() const noexcept { return t_s.size(); }
 };
 
