@@ -130,6 +130,8 @@ set_tests_properties(integration_shared_roudi PROPERTIES DEPENDS roudi_stop RUN_
 # figure caught (docs/results.md).
 add_test(NAME unit_results_py COMMAND python3 ${CMAKE_SOURCE_DIR}/experiments/results_test.py)
 set_tests_properties(unit_results_py PROPERTIES LABELS unit)
+add_test(NAME unit_t1_it2_study_py COMMAND python3 ${CMAKE_SOURCE_DIR}/experiments/t1_it2_study_test.py)
+set_tests_properties(unit_t1_it2_study_py PROPERTIES LABELS unit)
 add_test(NAME integration_results COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/results_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_results PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 600)
 add_test(NAME integration_identify COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/identify_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

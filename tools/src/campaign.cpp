@@ -59,11 +59,17 @@ std::string SelfPath() {
 std::string Judge(const std::string& dir, const nlohmann::json& m, double period_s) {
   const auto& steps = m.at("steps");
   const double window_s = steps.empty() ? m.value("duration_s", 0.0) : steps[0].value("until_s", 0.0) - steps[0].value("t_s", 0.0);
+  const CsvTable data = ReadCsv(dir + "/data.csv");
   for (const auto& [axis, values] : m.at("axes").items()) {
+    // An axis held where it is (a step of 0: the quadrotor's x, y and angles) has no band to settle in.
+    const auto has = [&](const std::string& name) { return std::find(data.columns.begin(), data.columns.end(), name) != data.columns.end(); };
+    const std::string y_name = has("y_true_" + axis) ? "y_true_" + axis : "y_" + axis;
+    if (data.rows.empty() || !has("r_" + axis) || !has(y_name)) continue;
+    const double step = data.rows[0][data.Column("r_" + axis)] - data.rows[0][data.Column(y_name)];
+    if (std::abs(step) < 1e-9) continue;
     const double settling = values.value("settling_s", 0.0);
     if (settling >= window_s - 1.5 * period_s) return axis + " did not settle";
   }
-  const CsvTable data = ReadCsv(dir + "/data.csv");
   for (const auto& [axis, bounds] : m.at("envelope").items()) {
     const size_t col = data.Column("y_" + axis);
     const double lo = bounds.contains("min") && bounds["min"].is_number() ? bounds["min"].get<double>() : -HUGE_VAL;
