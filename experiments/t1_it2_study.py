@@ -7,8 +7,8 @@ at each footprint delta, with a Mann-Whitney U test on their IAE and overshoot:
 
   1. tuning: for each controller, a grid of factors on its output scalings ku_el and ku_az (the
      same grid for both), TUNE_RUNS noise seeds per point on the nominal rig (`rotorlab campaign`);
-     the point with the smallest median IAE (az + el) among those where no run failed wins. IT2 is
-     tuned at the deployment's footprint (0.2);
+     the point with the fewest failed runs wins, among those the smallest median IAE (az + el).
+     IT2 is tuned at the deployment's footprint (0.2);
   2. uncertainty: each tuned controller over RUNS rigs with each of D, E, G, k_v, k_h, T_mr, T_tr
      drawn from U(0.8, 1.2) and the noise sigma from N(1, 0.1) x 2 mrad; the same seed, so the
      same RUNS rigs and noise seeds for both, and IT2 at each footprint of DELTAS;
@@ -110,17 +110,15 @@ def main():
         points = {}
         for r in rows:
             points.setdefault((float(r["controller.ku_el"]), float(r["controller.ku_az"])), []).append(r)
+        # The fewest failed runs first, then the smallest median IAE.
         best = None
         for (f_el, f_az), rs in sorted(points.items()):
-            if any(int(r["failed"]) for r in rs):
-                continue
-            score = statistics.median(float(r["az.iae"]) + float(r["el.iae"]) for r in rs)
-            if best is None or score < best[0]:
-                best = (score, f_el, f_az)
-        if best is None:
-            raise SystemExit(f"t1_it2_study.py: every tuning point of {kind} had a failed run")
-        tuned[kind] = {"ku_el_factor": best[1], "ku_az_factor": best[2], "median_iae": best[0]}
-        print(f"{kind}: tuned ku_el x{best[1]}, ku_az x{best[2]} (median nominal IAE az + el {best[0]:.4f})", file=sys.stderr, flush=True)
+            key = (sum(int(r["failed"]) for r in rs), statistics.median(float(r["az.iae"]) + float(r["el.iae"]) for r in rs))
+            if best is None or key < best[0]:
+                best = (key, f_el, f_az)
+        tuned[kind] = {"ku_el_factor": best[1], "ku_az_factor": best[2], "failed_of_tune_runs": best[0][0], "median_iae": best[0][1]}
+        print(f"{kind}: tuned ku_el x{best[1]}, ku_az x{best[2]} ({best[0][0]} of {args.tune_runs} nominal runs failed, median IAE az + el {best[0][1]:.4f})",
+              file=sys.stderr, flush=True)
 
     # The tuned scalings, as values: the deployment's times the factors.
     def deployment_ku(kind):
@@ -172,7 +170,8 @@ def main():
               "set style boxplot outliers pointtype 7", "set pointsize 0.3", "unset key", f"set xtics ({labels})", "set grid ytics",
               f"set multiplot layout 2,2 title 'T1 and IT2 (tuned alike) over {args.runs} uncertain rigs (+-20 % parameters, noise)'"]
         for col, title in ((2, "el IAE"), (3, "az IAE"), (4, "el overshoot"), (5, "az overshoot")):
-            gp += [f"set title '{title}'", f"plot '{data}' using 1:{col}:(0.5):1 linecolor rgb '#1f77b4'"]
+            gp += [f"set title '{title}'", f"set xrange [-0.6:{len(DELTAS) + 0.6}]",
+                   f"plot for [g=0:{len(DELTAS)}] '{data}' using (g):((column(1) == g) ? column({col}) : 1/0) linecolor rgb (g == 0 ? '#7f7f7f' : '#1f77b4')"]
         gp.append("unset multiplot")
         script = os.path.join(args.out, "plot.gp")
         with open(script, "w") as f:
