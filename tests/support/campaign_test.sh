@@ -6,7 +6,8 @@
 #      function of (seed, index), not of the scheduling), and one run redone alone from its
 #      scenario.toml gives its data.csv again;
 #   3. the stack engine on 3 runs: the same rows as in process;
-#   4. a grid whose slow-motor points cannot settle in time: those and only those counted failed;
+#   4. a grid whose slower-motor points do not settle in time and whose noisy points trip a fault:
+#      those, and only those, counted failed, each with its reason;
 #   5. bad specs refused with exit 2, named.
 # Usage: campaign_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -72,17 +73,21 @@ scenario = "$src/experiments/campaigns/lqg_step.toml"
 runs = 2
 seed = 3
 [grid."plant.T_mr"]
-values = [1.0, 3.0]
+values = [1.0, 1.6]
+[grid."noise.sigma"]
+values = [1.0, 300.0]
 EOF
 "$rotorlab" campaign "$work/grid.toml" --out "$work/grid" --no-plots -q || fail "the grid campaign"
-python3 - "$work/grid" << 'PY' || fail "the failures are not the slow-motor points"
+python3 - "$work/grid" << 'PY' || fail "the failures are not the slower-motor and noisy points"
 import csv, json, sys
 rows = list(csv.DictReader(open(f"{sys.argv[1]}/runs.csv")))
-got = [(float(r["plant.T_mr"]), int(r["failed"]), r["reason"]) for r in rows]
-assert [g[:2] for g in got] == [(1.0, 0), (1.0, 0), (3.0, 1), (3.0, 1)], got
-assert all("did not settle" in g[2] for g in got[2:]), got
-assert json.load(open(f"{sys.argv[1]}/summary.json"))["failed"] == 2
-print("grid: T_mr x1 settles in both runs; x3 fails both:", got[2][2])
+got = [(float(r["noise.sigma"]), float(r["plant.T_mr"]), int(r["failed"]), r["reason"]) for r in rows]
+# Grid entries in name order, the last (plant.T_mr) varying fastest; 2 runs per point.
+assert [g[:3] for g in got] == [(1.0, 1.0, 0), (1.0, 1.0, 0), (1.0, 1.6, 1), (1.0, 1.6, 1), (300.0, 1.0, 1), (300.0, 1.0, 1), (300.0, 1.6, 1), (300.0, 1.6, 1)], got
+assert all("did not settle" in g[3] for g in got[2:4]), got
+assert all(g[3].startswith("a fault latched") for g in got[4:]), got
+assert json.load(open(f"{sys.argv[1]}/summary.json"))["failed"] == 6
+print("grid: the nominal rig settles in both runs; T_mr x1.6:", got[2][3], "; noise x300:", got[4][3])
 PY
 
 printf 'scenario = "%s"\nruns = 2\nseed = 1\n[vary.k_v]\nuniform = [0.8, 1.2]\n' "$src/experiments/campaigns/lqg_step.toml" > "$work/bad1.toml"

@@ -54,9 +54,16 @@ std::string SelfPath() {
   return ec ? std::string("rotorlab") : self.string();
 }
 
-// Whether a run failed the campaign's criteria, and why (docs/campaigns.md): it did not run, an
-// axis did not settle in its first step, a measured output left the envelope, or a fault latched.
+// Whether a run failed the campaign's criteria, and why (docs/campaigns.md): it did not run, a
+// fault latched, an axis did not settle in its first step, or a measured output left the envelope.
 std::string Judge(const std::string& dir, const nlohmann::json& m, double period_s) {
+  // A latched fault first: it is the cause of what follows (the safe output does not settle).
+  for (const char* log : {"/engine.log", "/daemon.log"}) {
+    std::ifstream in(dir + log);
+    for (std::string line; std::getline(in, line);) {
+      if (line.find(": fault ") != std::string::npos || line.find("safe output until `rotorlab reset`") != std::string::npos) return "a fault latched: " + line;
+    }
+  }
   const auto& steps = m.at("steps");
   const double window_s = steps.empty() ? m.value("duration_s", 0.0) : steps[0].value("until_s", 0.0) - steps[0].value("t_s", 0.0);
   const CsvTable data = ReadCsv(dir + "/data.csv");
@@ -76,12 +83,6 @@ std::string Judge(const std::string& dir, const nlohmann::json& m, double period
     const double hi = bounds.contains("max") && bounds["max"].is_number() ? bounds["max"].get<double>() : HUGE_VAL;
     for (const auto& row : data.rows) {
       if (!(row[col] >= lo && row[col] <= hi)) return axis + " left its envelope at t = " + std::to_string(row[0]) + " s";
-    }
-  }
-  for (const char* log : {"/engine.log", "/daemon.log"}) {
-    std::ifstream in(dir + log);
-    for (std::string line; std::getline(in, line);) {
-      if (line.find(": fault ") != std::string::npos || line.find("safe output until `rotorlab reset`") != std::string::npos) return "a fault latched: " + line;
     }
   }
   return "";
