@@ -55,7 +55,7 @@ std::string SelfPath() {
 }
 
 // Whether a run failed the campaign's criteria, and why (docs/campaigns.md): it did not run, a
-// fault latched, an axis did not settle in its first step, or a measured output left the envelope.
+// fault latched (leaving the envelope among them), or an axis did not settle in its first step.
 std::string Judge(const std::string& dir, const nlohmann::json& m, double period_s) {
   // A latched fault first: it is the cause of what follows (the safe output does not settle).
   for (const char* log : {"/engine.log", "/daemon.log"}) {
@@ -66,7 +66,15 @@ std::string Judge(const std::string& dir, const nlohmann::json& m, double period
   }
   const auto& steps = m.at("steps");
   const double window_s = steps.empty() ? m.value("duration_s", 0.0) : steps[0].value("until_s", 0.0) - steps[0].value("t_s", 0.0);
-  const CsvTable data = ReadCsv(dir + "/data.csv");
+  // The first row is all the settling check needs of data.csv (a long run's file is large).
+  CsvTable data;
+  {
+    std::ifstream in(dir + "/data.csv");
+    std::string header, first;
+    std::getline(in, header);
+    std::getline(in, first);
+    data = ParseCsv(header + "\n" + first + "\n", {});
+  }
   for (const auto& [axis, values] : m.at("axes").items()) {
     // An axis held where it is (a step of 0: the quadrotor's x, y and angles) has no band to settle in.
     const auto has = [&](const std::string& name) { return std::find(data.columns.begin(), data.columns.end(), name) != data.columns.end(); };
@@ -77,14 +85,8 @@ std::string Judge(const std::string& dir, const nlohmann::json& m, double period
     const double settling = values.value("settling_s", 0.0);
     if (settling >= window_s - 1.5 * period_s) return axis + " did not settle";
   }
-  for (const auto& [axis, bounds] : m.at("envelope").items()) {
-    const size_t col = data.Column("y_" + axis);
-    const double lo = bounds.contains("min") && bounds["min"].is_number() ? bounds["min"].get<double>() : -HUGE_VAL;
-    const double hi = bounds.contains("max") && bounds["max"].is_number() ? bounds["max"].get<double>() : HUGE_VAL;
-    for (const auto& row : data.rows) {
-      if (!(row[col] >= lo && row[col] <= hi)) return axis + " left its envelope at t = " + std::to_string(row[0]) + " s";
-    }
-  }
+  // Leaving the envelope needs no check of its own: the supervisor judges every measured output
+  // against the same envelope (metrics.json's) and latches an envelope fault, found above.
   return "";
 }
 
