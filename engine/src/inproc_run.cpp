@@ -312,12 +312,18 @@ InprocOutcome RunReplay(const config::Deployment& deployment, const std::string&
     for (const auto& channel : in.r) r.push_back(channel[k]);
     return r;
   };
+  auto changed_at = [&](size_t k) {
+    for (const auto& channel : in.r) {
+      if (channel[k] != channel[k - 1]) return true;
+    }
+    return false;
+  };
   if (!in.r.empty()) {
     d.rig.reference = reference_at(0);
     // Each change of the recorded reference applied at its row's cycle, without a ramp (the
     // recording shows the reference the loop had, ramps included).
     for (size_t k = 1; k < in.t_s.size(); ++k) {
-      if (reference_at(k) == reference_at(k - 1)) continue;
+      if (!changed_at(k)) continue;
       config::ScheduledAction a;
       a.kind = config::ScheduledAction::Kind::kReference;
       a.t_s = static_cast<double>(k) / d.executive.rate_hz;  // PrepareSchedule puts t_s at cycle round(t_s · rate) + 1 = k + 1

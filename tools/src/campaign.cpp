@@ -97,10 +97,13 @@ RunResult Collect(uint64_t index, const config::RunDraw& draw, const std::string
   r.exit_code = exit_code;
   std::ifstream in(dir + "/metrics.json");
   if (exit_code != 0 || !in) {
-    const std::string log = ChildProcess::ReadFile(dir + "/run.log");
-    const auto last = log.find_last_not_of('\n');
-    const auto begin = last == std::string::npos ? std::string::npos : log.rfind('\n', last);
-    r.failure = "did not run (exit " + std::to_string(exit_code) + "): " + (last == std::string::npos ? "" : log.substr(begin == std::string::npos ? 0 : begin + 1, last - begin));
+    // The run log's last line says why.
+    std::ifstream log(dir + "/run.log");
+    std::string line, last;
+    while (std::getline(log, line)) {
+      if (!line.empty()) last = line;
+    }
+    r.failure = "did not run (exit " + std::to_string(exit_code) + "): " + last;
     return r;
   }
   try {

@@ -445,7 +445,7 @@ int RecordInproc(const config::Scenario& sc, const config::Deployment& d, const 
   Progress progress(sc.duration_s, options.quiet);
   const auto t_start = std::chrono::steady_clock::now();
   uint64_t shown = 0;
-  const engine::InprocOutcome outcome = engine::RunInproc(d, o, [&](const daemon::TelemetryRecord& r, const char* controller) {
+  engine::InprocOutcome outcome = engine::RunInproc(d, o, [&](const daemon::TelemetryRecord& r, const char* controller) {
     StateSample s;  // its rig stays empty: every record is this run's (the stack's recorder filters by it)
     s.cycle = r.cycle;
     s.t = NsToSeconds(r.t_ns);  // as the telemetry thread fills State.t
@@ -458,7 +458,7 @@ int RecordInproc(const config::Scenario& sc, const config::Deployment& d, const 
   });
   wall_out = outcome.run_s;  // the loop, as the stack's wall_s is its run (not the set-up, not the logs written after)
   published_out = outcome.samples_published;
-  rec.true_states = outcome.states;
+  rec.true_states = std::move(outcome.states);  // tens of MB for a long run: not copied
   progress.Update(rec.samples.empty() ? 0.0 : rec.samples.back().t + 1.0 / d.executive.rate_hz, wall_out);
   progress.Done();
   {

@@ -35,8 +35,6 @@ bool RunGnuplot(const std::string& script, const std::string& dir) {
 
 namespace {
 
-const auto& Escaped = GnuplotQuoted;
-
 struct Column {
   std::string name, unit;
   size_t index;  // 1-based, for gnuplot
@@ -89,24 +87,24 @@ bool WritePlots(const std::string& csv, const std::string& dir, const std::strin
      << "set datafile separator ','\nset grid\nset key top right\nset xlabel 't [s]'\nset autoscale xfix\n";
   for (const auto& [t, name] : changes) {
     gp << "set arrow from " << t << ", graph 0 to " << t << ", graph 1 nohead dashtype 3 linecolor rgb '#888888'\n"
-       << "set label '" << Escaped(name) << "' at " << t << ", graph 0.95 offset 0.5,0 font ',8' textcolor rgb '#666666'\n";
+       << "set label '" << GnuplotQuoted(name) << "' at " << t << ", graph 0.95 offset 0.5,0 font ',8' textcolor rgb '#666666'\n";
   }
   auto multiplot = [&](const char* file, const std::string& what, size_t rows) {
     gp << "set terminal pngcairo size 1100," << 170 + 230 * rows << " font 'sans,10'\n"
-       << "set output '" << Escaped(dir) << "/" << file << "'\n"
-       << "set multiplot layout " << rows << ",1 title '" << Escaped(title) << ": " << what << "'\n";
+       << "set output '" << GnuplotQuoted(dir) << "/" << file << "'\n"
+       << "set multiplot layout " << rows << ",1 title '" << GnuplotQuoted(title) << ": " << what << "'\n";
   };
   // `every ::1` skips the header. With a true output the measured one is drawn thin and grey under it.
   multiplot("outputs.png", "outputs and references", ys.size());
   for (const auto& y : ys) {
     const Column* r = Find(rs, y.name);
     const Column* truth = Find(trues, y.name);
-    gp << "set ylabel '" << Escaped(y.name) << (y.unit.empty() ? "" : " [" + y.unit + "]") << "'\n";
+    gp << "set ylabel '" << GnuplotQuoted(y.name) << (y.unit.empty() ? "" : " [" + y.unit + "]") << "'\n";
     if (truth != nullptr) {
-      gp << "plot '" << Escaped(csv) << "' every ::1 using 1:" << y.index << " with lines linewidth 0.5 linecolor rgb '#b0b0b0' title 'measured', \\\n"
-         << "     '' every ::1 using 1:" << truth->index << " with lines linewidth 1.5 linecolor rgb '#1f77b4' title '" << Escaped(y.name) << "'";
+      gp << "plot '" << GnuplotQuoted(csv) << "' every ::1 using 1:" << y.index << " with lines linewidth 0.5 linecolor rgb '#b0b0b0' title 'measured', \\\n"
+         << "     '' every ::1 using 1:" << truth->index << " with lines linewidth 1.5 linecolor rgb '#1f77b4' title '" << GnuplotQuoted(y.name) << "'";
     } else {
-      gp << "plot '" << Escaped(csv) << "' every ::1 using 1:" << y.index << " with lines linewidth 1.5 linecolor rgb '#1f77b4' title '" << Escaped(y.name) << "'";
+      gp << "plot '" << GnuplotQuoted(csv) << "' every ::1 using 1:" << y.index << " with lines linewidth 1.5 linecolor rgb '#1f77b4' title '" << GnuplotQuoted(y.name) << "'";
     }
     if (r != nullptr) gp << ", \\\n     '' every ::1 using 1:" << r->index << " with lines dashtype 2 linewidth 1.5 linecolor rgb '#d62728' title 'reference'";
     gp << "\n";
@@ -114,8 +112,8 @@ bool WritePlots(const std::string& csv, const std::string& dir, const std::strin
   gp << "unset multiplot\n";
   multiplot("inputs.png", us.front().unit.empty() ? std::string("inputs") : "inputs [" + us.front().unit + "]", us.size());
   for (const auto& u : us) {
-    gp << "set ylabel '" << Escaped(u.name) << "'\n"
-       << "plot '" << Escaped(csv) << "' every ::1 using 1:" << u.index << " with lines linewidth 1.2 title 'u " << Escaped(u.name) << "'\n";
+    gp << "set ylabel '" << GnuplotQuoted(u.name) << "'\n"
+       << "plot '" << GnuplotQuoted(csv) << "' every ::1 using 1:" << u.index << " with lines linewidth 1.2 title 'u " << GnuplotQuoted(u.name) << "'\n";
   }
   gp << "unset multiplot\n";
   const std::string script = dir + "/plot.gp";
