@@ -419,13 +419,22 @@ TEST(FaultLoad, CpuLoadWithStressNg) {
   const double cycles = Number(after, "cycle").value_or(0) - Number(before, "cycle").value_or(0);
   const double samples = Number(after, "sensor_samples").value_or(0) - Number(before, "sensor_samples").value_or(0);
   const std::string wake = after.substr(after.find("\"wake_latency_us\""));
+  const std::string age = after.substr(after.find("\"sample_age_us\""));
   std::printf("[ figure ] 8 s of stress-ng --cpu 2: %.0f cycles, %.0f fresh samples (%.2f %%), overruns %g, missed %g, stale cycles %g, "
-              "wake latency p99 %.0f us, max %.0f us\n",
+              "wake latency p99 %.0f us, max %.0f us, sample age p99 %.0f us, max %.0f us\n",
               cycles, samples, 100.0 * samples / std::max(1.0, cycles), Number(after, "overruns").value_or(-1), Number(after, "missed").value_or(-1),
-              Number(after, "stale_cycles").value_or(-1), Number(wake, "p99").value_or(-1), Number(wake, "max").value_or(-1));
+              Number(after, "stale_cycles").value_or(-1), Number(wake, "p99").value_or(-1), Number(wake, "max").value_or(-1),
+              Number(age, "p99").value_or(-1), Number(age, "max").value_or(-1));
   EXPECT_EQ(Text(after, "safety"), "ok") << after;
   EXPECT_EQ(Text(after, "latched_fault"), "") << after;
-  EXPECT_GT(samples, 0.98 * cycles) << "the RT loop kept its sensor";
+  EXPECT_EQ(Number(after, "stale_cycles"), Number(before, "stale_cycles")) << "the RT loop never went without its sensor";
+  // The simulator and the daemon tick at 1 kHz on their own clocks, at a phase set by when each
+  // started: when the simulator's sample lands just before the daemon's wake-up, jitter moves it
+  // across and one period gets two samples, the next none (it keeps the last). So the share of
+  // cycles with a fresh sample depends on that phase (97.6 % to 100 % in CI under this load) and is
+  // only printed. What starvation of the simulator would show, whatever the phase, is old samples:
+  // 99 % of cycles used one younger than two periods.
+  EXPECT_LT(Number(age, "p99").value_or(1e9), 2000.0) << "the RT loop kept its sensor: " << after;
   EXPECT_TRUE(rig.daemon().running());
 }
 
