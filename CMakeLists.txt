@@ -40,6 +40,8 @@ find_package(iceoryx_posh CONFIG REQUIRED)
 find_package(CycloneDDS CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED)
+# Boost.Beast and Asio (headers only) under `rotorlab web`'s HTTP/WebSocket server.
+find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 

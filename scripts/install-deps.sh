@@ -17,7 +17,8 @@ packages=(
   gnuplot-nox
   iproute2 tshark openssl
   debootstrap systemd-container lintian
-  libssl-dev nlohmann-json3-dev
+  libssl-dev nlohmann-json3-dev libboost-dev
+  libzstd-dev liblz4-dev
   libceres-dev
   slurm-wlm munge
   clang libclang-rt-14-dev clang-19
@@ -48,9 +49,11 @@ else
   echo "install-deps: all ${#packages[@]} packages present"
 fi
 
-# The web test's npm packages, exactly as locked (web/package-lock.json), never a browser download.
+# The web tests' npm packages (playwright-core; the Foxglove and MCAP reference clients), exactly as
+# locked (web/package-lock.json), never a browser download; again whenever the lockfile changed.
 here=$(cd "$(dirname "$0")/.." && pwd)
-if [ -f "$here/web/package-lock.json" ] && [ ! -d "$here/web/node_modules/playwright-core" ]; then
+if [ -f "$here/web/package-lock.json" ] && ! cmp -s "$here/web/package-lock.json" "$here/web/node_modules/.rotorlab-lock"; then
   echo "install-deps: npm ci in web/"
   (cd "$here/web" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+  cp "$here/web/package-lock.json" "$here/web/node_modules/.rotorlab-lock"
 fi

@@ -155,6 +155,9 @@ set_tests_properties(integration_netns_rtps PROPERTIES FIXTURES_REQUIRED roudi L
 # The web ground station in headless Chromium: plots update, the operator's setpoint is followed.
 add_test(NAME integration_web_e2e COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/web_e2e.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_web_e2e PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 180)
+# The Foxglove WebSocket protocol with its reference client (@foxglove/ws-protocol), against the monitor.
+add_test(NAME integration_foxglove COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/foxglove.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_foxglove PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 180)
 
 # The systemd units of a staged install, verified by systemd-analyze (issue 8). Registered even
 # without the tool: the script then skips (exit 77), which CI counts as a failure.

@@ -5,7 +5,7 @@ target_include_directories(rotorlab PRIVATE src)
 # The CLI sits beside the daemon, never above it: the protocol for commands, the plugin host for
 # `rotorlab design` and `experiment --check` (they configure plugins as rotorlabd does), plants/
 # for `rotorlab plant`.
-target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::protocol rotorlab::plugin_host rotorlab::stack rotorlab::engine rotorlab::plants rotorlab::common rotorlab::web rotorlab::preflight rotorlab::ident nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(rotorlab PRIVATE rotorlab::ipc rotorlab::config rotorlab::protocol rotorlab::plugin_host rotorlab::stack rotorlab::engine rotorlab::plants rotorlab::common rotorlab::web rotorlab::preflight rotorlab::ident nlohmann_json::nlohmann_json CLI11::CLI11 OpenSSL::Crypto)
 rotorlab_target_defaults(rotorlab)
 add_dependencies(rotorlab rotorlab-preflight)  # `rotorlab controller check` runs it from beside this program
 install(TARGETS rotorlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,16 +1,25 @@
 #pragma once
-// A small single-threaded HTTP/1.1 + WebSocket server for `rotorlab web`: static files from one
-// directory, and WebSocket sessions at /ws exchanging text messages. poll()-driven and
-// non-blocking, so the bridge can serve DDS and browsers from one thread.
+// The HTTP/1.1 + WebSocket server of `rotorlab web`, on Boost.Beast and Asio: static files from
+// one directory, and WebSocket sessions exchanging messages (the station's own protocol at /ws,
+// foxglove.websocket.v1 wherever a client offers it). Single-threaded: Poll() runs it for a
+// while, so the bridge serves DDS and clients from one thread.
 //
-// Not realtime-safe. A slow or frozen browser never stalls the others: what it cannot take is
-// queued up to Options::max_backlog_bytes, and then the session is closed and counted.
+// Not deniable by one address: every request head must be complete within
+// Options::request_timeout_s of the connection's opening or of the previous response (a
+// half-sent head is dropped), a WebSocket that sends nothing for idle_timeout_s (pinged at half of
+// it) is closed, heads above max_head_bytes get 431, and one IP address holds at most
+// max_per_address connections (more get 503) while others are still served.
+// A slow or frozen client never stalls the others: what it cannot take is queued up to
+// max_backlog_bytes, and then its session is dropped and counted.
+//
+// Not realtime-safe.
 
 #include <cstdint>
 #include <functional>
-#include <map>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace rotorlab::web {
 
@@ -22,56 +31,50 @@ class WebServer {
     std::string root;                 ///< static files
     size_t max_message_bytes = 64 * 1024;
     size_t max_backlog_bytes = 4 << 20;
-    size_t max_sessions = 64;
+    size_t max_sessions = 64;         ///< WebSocket sessions in all
+    size_t max_connections = 1024;    ///< connections in all (HTTP and WebSocket)
+    size_t max_per_address = 16;      ///< connections from one IP address
+    size_t max_head_bytes = 16 * 1024;
+    double request_timeout_s = 10.0;  ///< a request head's time to arrive
+    double idle_timeout_s = 30.0;     ///< a WebSocket's longest silence (a ping at half of it)
+    std::vector<std::string> subprotocols;  ///< WebSocket subprotocols accepted when offered
+  };
+  /// Who opened a session, and how.
+  struct SessionInfo {
+    std::string peer;         ///< "ip:port"
+    std::string path, query;  ///< of the upgrade request
+    std::string subprotocol;  ///< the one chosen, "" for the station's protocol at /ws
   };
   struct Handlers {
-    std::function<void(int session, const std::string& peer)> on_open;
-    std::function<void(int session, const std::string& text)> on_message;
+    std::function<void(int session, const SessionInfo& info)> on_open;
+    std::function<void(int session, const std::string& data, bool binary)> on_message;
     std::function<void(int session, const std::string& why)> on_close;
   };
 
-  /// Binds and listens. @throws std::runtime_error naming the address and errno.
+  /// Binds and listens. @throws std::runtime_error naming the address and the reason.
   WebServer(Options options, Handlers handlers);
   ~WebServer();
   WebServer(const WebServer&) = delete;
   WebServer& operator=(const WebServer&) = delete;
 
-  [[nodiscard]] int port() const noexcept { return port_; }
-  /// Serve for up to timeout_ms: accept, answer HTTP, upgrade, read frames, write what is queued.
+  [[nodiscard]] int port() const noexcept;
+  /// Serve for timeout_ms: accept, answer HTTP, hand over WebSocket messages, write what is queued.
   void Poll(int timeout_ms);
-  /// Queue a text message to one session / to every session.
-  void Send(int session, std::string_view text);
+  /// Queue a message to one session / a text message to every session of the station's protocol
+  /// (subprotocol "").
+  void Send(int session, std::string_view data, bool binary = false);
   void Broadcast(std::string_view text);
-  /// Send a close frame and drop the session.
+  /// Close a session (a close frame with the reason); on_close is called now.
   void Close(int session, const std::string& why);
   [[nodiscard]] size_t sessions() const noexcept;
-  [[nodiscard]] uint64_t dropped_slow_sessions() const noexcept { return dropped_slow_; }
+  [[nodiscard]] size_t connections() const noexcept;
+  [[nodiscard]] uint64_t dropped_slow_sessions() const noexcept;
+  [[nodiscard]] uint64_t refused_connections() const noexcept;  ///< over a limit, answered 503
+
+  struct Impl;
 
  private:
-  struct Connection {
-    int fd = -1;
-    bool websocket = false;
-    bool closing = false;      // close once the output is written
-    std::string peer;
-    std::string in, out;
-    std::string fragments;     // a fragmented text message so far
-    bool in_fragmented = false;
-  };
-  void Accept();
-  void Read(int id, Connection& c);
-  void ServeHttp(int id, Connection& c, size_t head_end);
-  void ReadFrames(int id, Connection& c);
-  void Write(Connection& c);
-  void Drop(int id, const std::string& why);
-  void Queue(int id, Connection& c, std::string bytes);
-
-  Options options_;
-  Handlers handlers_;
-  int listen_fd_ = -1;
-  int port_ = 0;
-  int next_id_ = 1;
-  std::map<int, Connection> connections_;
-  uint64_t dropped_slow_ = 0;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace rotorlab::web
