@@ -158,6 +158,9 @@ set_tests_properties(integration_web_e2e PROPERTIES FIXTURES_REQUIRED roudi LABE
 # The Foxglove WebSocket protocol with its reference client (@foxglove/ws-protocol), against the monitor.
 add_test(NAME integration_foxglove COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/foxglove.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_foxglove PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 180)
+# MCAP recordings (an experiment's run.mcap, a live record) read by @mcap/core, against the CSVs.
+add_test(NAME integration_mcap COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/mcap.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(integration_mcap PROPERTIES FIXTURES_REQUIRED roudi LABELS integration TIMEOUT 240)
 # Not deniable: half-sent heads from one address, a 2 MB header line, against the real binary.
 add_test(NAME integration_web_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/web_limits.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(integration_web_limits PROPERTIES LABELS "integration;security" TIMEOUT 120)

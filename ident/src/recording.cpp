@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "rotorlab/common/csv_table.hpp"
+#include "rotorlab/mcap/state_table.hpp"
 
 namespace rotorlab::ident {
 namespace {
@@ -20,11 +21,16 @@ std::string Bare(const std::string& column) {
 }  // namespace
 
 Recording ReadRecording(const std::string& path, std::span<const std::string_view> inputs, std::span<const std::string_view> outputs) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string content = text.str();
+  std::string content;
+  if (mcap::IsMcap(path)) {
+    content = mcap::StateCsv(mcap::Read(path));  // its State table, as `rotorlab record` writes CSV
+  } else {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot read");
+    std::stringstream text;
+    text << in.rdbuf();
+    content = text.str();
+  }
   // The header without units, so that both formats are read by name.
   const auto eol = content.find('\n');
   if (eol == std::string::npos) throw std::runtime_error(path + ": no rows");

@@ -285,7 +285,7 @@ void RunLocally(const std::string& self, const std::string& dir, const std::vect
     while (next < indices.size() && running.size() < workers) {
       const std::string run_dir = RunDir(dir, indices[next]);
       running.push_back({indices[next], std::make_unique<ChildProcess>(std::vector<std::string>{self, "experiment", run_dir + "/scenario.toml", "--out", run_dir,
-                                                                                                "--engine", engine, "--no-plots", "-q"},
+                                                                                                "--engine", engine, "--no-plots", "--no-mcap", "-q"},
                                                                        run_dir + "/run.log", run_dir + "/run.log")});
       ++next;
     }

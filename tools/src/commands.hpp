@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dds_client.hpp"
+#include "rotorlab/mcap/mcap.hpp"
 #include <cstdint>
 
 #include "rotorlab/plants/plant.hpp"
@@ -71,6 +72,7 @@ struct ExperimentOptions {
   Engine engine = Engine::kStack;
   std::string out_dir;
   bool plots = true;
+  bool mcap = true;    ///< run.mcap beside data.csv
   bool quiet = false;
   bool check = false;  ///< validate the scenario, derive the deployment, configure its controllers; run nothing
 };
@@ -129,15 +131,21 @@ std::string GnuplotQuoted(const std::string& s);
 bool RunGnuplot(const std::string& script, const std::string& dir);
 
 /// `rotorlab plot FILE [--out DIR]`: exit 0, 1 if it could not plot.
-int RunPlot(const std::string& csv, const std::string& out_dir);
+/// `rotorlab plot FILE`: a CSV (record, data.csv) or an MCAP recording (its State table first
+/// written as DIR/<name>.csv).
+int RunPlot(const std::string& file, const std::string& out_dir);
 
-/// `rotorlab record --out FILE`: every State sample of the rig to a CSV (header with channel names
-/// and units), a count of lost samples on stderr and in the exit code (0 none lost, 5 some lost,
-/// 2 no rig answered). Stops at Ctrl-C, after --seconds or --count.
+/// `rotorlab record --out FILE [--format csv|mcap]`: every State sample of the rig to a CSV (header
+/// with channel names and units), or to an MCAP file with Status, Event and the command audit as
+/// well; a count of lost samples on stderr and in the exit code (0 none lost, 5 some lost, 2 no rig
+/// answered). Stops at Ctrl-C, after --seconds or --count.
+enum class RecordFormat : uint8_t { kCsv, kMcap };
 struct RecordOptions {
   std::string out;
   double seconds = 0.0;
   uint64_t count = 0;
+  RecordFormat format = RecordFormat::kCsv;
+  mcap::Compression compression = mcap::Compression::kZstd;
 };
 int RunRecord(const ConnectOptions& connect, const RecordOptions& options);
 

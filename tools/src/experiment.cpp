@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "mcap_recording.hpp"
 #include "rotorlab/common/child_process.hpp"
 #include "rotorlab/common/csv_table.hpp"
 #include "rotorlab/common/json.hpp"
@@ -148,6 +149,26 @@ void WriteData(const std::string& path, const Record& rec, const plants::Plant& 
     for (double v : rec.true_y[k]) out << ',' << num(v);
     out << '\n';
   }
+}
+
+/// run.mcap: every row of data.csv as the State message a monitor gets (/<rig>/state) and its true
+/// outputs (/<rig>/true_output), on the simulated time (log and publish time = t).
+void WriteRunMcap(const std::string& path, const std::string& rig, const Record& rec, const plants::Plant& plant) {
+  McapRecording out(path, mcap::Compression::kZstd);
+  std::string outputs, inputs;
+  for (auto n : plant.output_names()) outputs += (outputs.empty() ? "" : ",") + std::string(n);
+  for (auto n : plant.input_names()) inputs += (inputs.empty() ? "" : ",") + std::string(n);
+  out.SetLabels(rig, outputs, inputs);
+  for (size_t k = 0; k < rec.samples.size(); ++k) {
+    StateSample s = rec.samples[k];
+    s.rig = rig;
+    const auto t_ns = static_cast<uint64_t>(std::llround(std::max(0.0, s.t) * 1e9));
+    out.Write(rig, RecordedKind::kState, t_ns, t_ns, ToJson(s));
+    json::Writer w;
+    w.BeginObject().Key("cycle").Unsigned(s.cycle).Key("t").Number(s.t).Key("y").Numbers(rec.true_y[k]).EndObject();
+    out.Write(rig, RecordedKind::kTrueOutput, t_ns, t_ns, w.str());
+  }
+  out.Close();
 }
 
 /// The recorded run as columns, for the metrics.
@@ -536,6 +557,7 @@ int RunExperiment(const ExperimentOptions& options) {
   if (rec.true_states.empty()) rec.true_states = StatesFromLog(dir + "/sim.csv", *simulated_plant);
   AddTrueOutputs(rec, rec.true_states, *simulated_plant, period_s);
   WriteData(dir + "/data.csv", rec, *plant);
+  if (options.mcap) WriteRunMcap(dir + "/run.mcap", base.rig.name, rec, *plant);
   std::ofstream(dir + "/metrics.json") << Metrics(sc, resolved.rig, rec, *plant, period_s, wall_s);
   std::vector<std::pair<double, std::string>> changes;
   for (size_t k = 1; k < rec.samples.size(); ++k) {
@@ -543,8 +565,8 @@ int RunExperiment(const ExperimentOptions& options) {
   }
   const bool plotted = options.plots && WritePlots(dir + "/data.csv", dir, sc.title, changes);
   if (!options.quiet) {
-    std::fprintf(stderr, "%zu cycles in %.2f s (%.1fx real time)%s; wrote %s/data.csv, metrics.json%s\n", rec.samples.size(), wall_s,
-                 sc.duration_s / wall_s, rec.lost > 0 ? "" : ", none lost", dir.c_str(), plotted ? ", outputs.png, inputs.png" : "");
+    std::fprintf(stderr, "%zu cycles in %.2f s (%.1fx real time)%s; wrote %s/data.csv, %smetrics.json%s\n", rec.samples.size(), wall_s,
+                 sc.duration_s / wall_s, rec.lost > 0 ? "" : ", none lost", dir.c_str(), options.mcap ? "run.mcap, " : "", plotted ? ", outputs.png, inputs.png" : "");
   }
   if (rec.lost > 0) {
     std::fprintf(stderr, "rotorlab experiment: the recorder missed %llu of %llu cycles (data.csv has gaps; metrics.json says lost_samples)\n",

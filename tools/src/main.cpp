@@ -32,15 +32,20 @@ int main(int argc, char** argv) {
   mon->add_option("--seconds", monitor.seconds, "exit after this many seconds")->check(CLI::NonNegativeNumber);
 
   rotorlab::tools::RecordOptions record;
-  auto* rec = app.add_subcommand("record", "every State sample of a rig to a CSV file, with a count of any lost");
+  auto* rec = app.add_subcommand("record", "every State sample of a rig to a CSV file, or to MCAP with Status, Event and the command audit; a count of any lost");
   add_connect(rec);
-  rec->add_option("--out", record.out, "CSV file (written as samples arrive)")->required();
+  rec->add_option("--out", record.out, "CSV file (written as samples arrive) or MCAP file (--format mcap)")->required();
+  const std::map<std::string, rotorlab::tools::RecordFormat> kFormats{{"csv", rotorlab::tools::RecordFormat::kCsv}, {"mcap", rotorlab::tools::RecordFormat::kMcap}};
+  rec->add_option("--format", record.format, "csv (default) or mcap")->transform(CLI::CheckedTransformer(kFormats))->option_text("csv|mcap");
+  const std::map<std::string, rotorlab::mcap::Compression> kCompressions{
+      {"zstd", rotorlab::mcap::Compression::kZstd}, {"lz4", rotorlab::mcap::Compression::kLz4}, {"none", rotorlab::mcap::Compression::kNone}};
+  rec->add_option("--compression", record.compression, "MCAP chunks: zstd (default), lz4 or none")->transform(CLI::CheckedTransformer(kCompressions))->option_text("zstd|lz4|none");
   rec->add_option("--seconds", record.seconds, "stop after this many seconds")->check(CLI::NonNegativeNumber);
   rec->add_option("--count", record.count, "stop after N samples")->check(CLI::NonNegativeNumber);
 
   std::string plot_csv, plot_out;
-  auto* plot = app.add_subcommand("plot", "PNG plots of a recorded CSV: outputs against references, and inputs");
-  plot->add_option("file", plot_csv, "a rotorlab record file or an experiment's data.csv")->required();
+  auto* plot = app.add_subcommand("plot", "PNG plots of a recording: outputs against references, and inputs");
+  plot->add_option("file", plot_csv, "a rotorlab record file (CSV or MCAP), an experiment's data.csv or run.mcap")->required();
   plot->add_option("--out", plot_out, "directory for outputs.png, inputs.png, plot.gp (default: the file's)");
 
   bool list_json = false;
@@ -174,6 +179,8 @@ int main(int argc, char** argv) {
   exp->add_option("scenario", experiment.scenario, "scenario file (docs/experiments.md)")->required();
   exp->add_option("--out", experiment.out_dir, "output directory (created)")->required();
   exp->add_flag("--no-plots", no_plots, "skip the PNG plots");
+  bool no_mcap = false;
+  exp->add_flag("--no-mcap", no_mcap, "skip run.mcap");
   exp->add_flag("-q,--quiet", experiment.quiet, "no progress bar");
   exp->add_flag("--check", experiment.check, "validate the scenario and configure its controllers; start nothing");
   exp->add_option("--engine", experiment.engine, "stack (default): RouDi, rotorlabd, rotorlab-sim; inproc: the same simulator and control loop in this process")
@@ -294,6 +301,7 @@ int main(int argc, char** argv) {
     }
     if (exp->parsed()) {
       experiment.plots = !no_plots;
+      experiment.mcap = !no_mcap;
       return rotorlab::tools::RunExperiment(experiment);
     }
     if (controller_new_cmd->parsed()) return rotorlab::tools::RunControllerNew(controller_new);

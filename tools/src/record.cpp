@@ -1,4 +1,5 @@
-// `rotorlab record`, `rotorlab plot` and `rotorlab list` (issue 9, docs/cli.md).
+// `rotorlab record` (CSV, or MCAP with Status, Event and the command audit as well), `rotorlab plot`
+// (of a CSV or an MCAP recording) and `rotorlab list` (issues 9 and 24, docs/cli.md).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -8,10 +9,14 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "mcap_recording.hpp"
 #include "rotorlab/common/csv_table.hpp"
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/common/signals.hpp"
+#include "rotorlab/common/time.hpp"
 #include "rotorlab/config/deployment.hpp"
+#include "rotorlab/mcap/state_table.hpp"
+#include "rotorlab/protocol/verbs.hpp"
 #include "rotorlab/plants/deployment_plant.hpp"
 
 namespace rotorlab::tools {
@@ -40,6 +45,60 @@ Names NamesFor(const ConnectOptions& connect) {
 std::string Column(const std::vector<std::string>& names, const char* prefix, size_t i) {
   return i < names.size() ? names[i] : std::string(prefix) + std::to_string(i);
 }
+
+// "y_az[rad]", "y_el[rad]" -> "az[rad],el[rad]": the State channel's labels in an MCAP recording.
+std::string Labels(const std::vector<std::string>& columns, size_t n, const char* prefix) {
+  std::string out;
+  for (size_t i = 0; i < n; ++i) {
+    const std::string c = Column(columns, prefix, i);
+    out += (i == 0 ? "" : ",") + (c.rfind(std::string(prefix) + "_", 0) == 0 ? c.substr(std::string(prefix).size() + 1) : c);
+  }
+  return out;
+}
+
+// What an MCAP recording keeps beside State: Status, Event, and the command audit (every Command
+// on the three role topics and every CommandReply), as the rig's readers see them.
+struct AuditReaders {
+  explicit AuditReaders(const Connection& c)
+      : status(*c.participant, &rotorlab_msg_Status_desc, ipc::kStatusTopic, ipc::TopicQos::kStatus, 256),
+        events(*c.participant, &rotorlab_msg_Event_desc, ipc::kEventTopic, ipc::TopicQos::kEvent, 1024),
+        replies(*c.participant, &rotorlab_msg_CommandReply_desc, ipc::kCommandReplyTopic, ipc::TopicQos::kCommand, 1024) {
+    for (const char* topic : protocol::kCommandTopics) {
+      commands.push_back(std::make_unique<ipc::DdsReader>(*c.participant, &rotorlab_msg_Command_desc, topic, ipc::TopicQos::kCommand, 1024));
+      command_topics.emplace_back(topic);
+    }
+  }
+  /// Everything that arrived, of the rig `rig` ("" any), to the recording at receipt time.
+  void Take(const std::string& rig, McapRecording& out) {
+    auto mine = [&](const char* r) { return rig.empty() || rig == r; };
+    status.TakeEach<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st) {
+      if (!mine(st.rig)) return;
+      const auto now = static_cast<uint64_t>(RealtimeNowNs());
+      out.Write(st.rig, RecordedKind::kStatus, now, now, StatusJson(st));
+    });
+    events.TakeEach<rotorlab_msg_Event>([&](const rotorlab_msg_Event& e) {
+      if (!mine(e.rig)) return;
+      const auto now = static_cast<uint64_t>(RealtimeNowNs());
+      out.Write(e.rig, RecordedKind::kEvent, now, now, EventJson(e));
+    });
+    for (size_t i = 0; i < commands.size(); ++i) {
+      commands[i]->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& m) {
+        if (!mine(m.rig)) return;
+        const auto now = static_cast<uint64_t>(RealtimeNowNs());
+        out.Write(m.rig, RecordedKind::kCommand, now, now,
+                  CommandJson(m.rig, m.client, m.id, m.verb, m.target, m.values._buffer, m.values._length, m.ramp_s, m.text, m.issued_unix_ns, command_topics[i]));
+      });
+    }
+    replies.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
+      if (!mine(r.rig)) return;
+      const auto now = static_cast<uint64_t>(RealtimeNowNs());
+      out.Write(r.rig, RecordedKind::kCommandReply, now, now, CommandReplyJson(r.rig, r.client, r.id, r.result, r.message, r.effective_cycle, r.text));
+    });
+  }
+  ipc::DdsReader status, events, replies;
+  std::vector<std::unique_ptr<ipc::DdsReader>> commands;
+  std::vector<std::string> command_topics;
+};
 
 }  // namespace
 
@@ -70,10 +129,24 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
       });
     }
   }
-  std::ofstream out(options.out);
-  if (!out) {
-    std::fprintf(stderr, "rotorlab record: cannot write %s\n", options.out.c_str());
-    return 1;
+  // CSV as samples arrive; or MCAP, closed (summary, footer) when the record ends.
+  std::ofstream out;
+  std::unique_ptr<McapRecording> mcap;
+  std::unique_ptr<AuditReaders> audit;
+  if (options.format == RecordFormat::kMcap) {
+    try {
+      mcap = std::make_unique<McapRecording>(options.out, options.compression);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "rotorlab record: %s\n", e.what());
+      return 1;
+    }
+    audit = std::make_unique<AuditReaders>(c);
+  } else {
+    out.open(options.out);
+    if (!out) {
+      std::fprintf(stderr, "rotorlab record: cannot write %s\n", options.out.c_str());
+      return 1;
+    }
   }
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -87,10 +160,28 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
       std::fprintf(stderr, "rotorlab record: %s\n", NoAnswerMessage("State", c, connect.timeout_s).c_str());
       return 2;
     }
-    if (!reader.WaitForData(0.1)) continue;
+    const bool state_arrived = reader.WaitForData(0.1);
+    if (audit) audit->Take(c.rig_filter, *mcap);
+    if (!state_arrived) continue;
     reader.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& s) {
       if (!c.rig_filter.empty() && c.rig_filter != s.rig) return;
       if (options.count > 0 && kept >= options.count) return;
+      if (mcap) {
+        if (!header) {
+          rig = s.rig;
+          mcap->SetLabels(rig, Labels(names.y, s.y._length, "y"), Labels(names.u, s.u._length, "u"));
+          header = true;
+        } else if (s.cycle > last_cycle) {
+          const uint64_t diff = s.cycle - last_cycle;
+          if (step == 0 || diff < step) step = diff;
+          if (diff > step) lost += diff / step - 1;
+        }
+        last_cycle = std::max(last_cycle, s.cycle);
+        const auto now = static_cast<uint64_t>(RealtimeNowNs());
+        mcap->Write(s.rig, RecordedKind::kState, now, now, ToJson(Decode(s)));
+        ++kept;
+        return;
+      }
       if (!header) {
         rig = s.rig;
         out << "t[s],cycle";
@@ -118,16 +209,40 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
       ++kept;
     });
   }
+  if (mcap) {
+    audit->Take(c.rig_filter, *mcap);
+    try {
+      mcap->Close();
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "rotorlab record: %s\n", e.what());
+      return 1;
+    }
+    std::fprintf(stderr, "rotorlab record: %llu State samples of rig '%s' (%llu messages in all, with Status, Event and the command audit) to %s, %llu lost\n",
+                 static_cast<unsigned long long>(kept), rig.c_str(), static_cast<unsigned long long>(mcap->messages()), options.out.c_str(),
+                 static_cast<unsigned long long>(lost));
+    return lost > 0 ? 5 : 0;
+  }
   out.flush();
   std::fprintf(stderr, "rotorlab record: %llu State samples of rig '%s' to %s, %llu lost\n", static_cast<unsigned long long>(kept), rig.c_str(),
                options.out.c_str(), static_cast<unsigned long long>(lost));
   return lost > 0 ? 5 : 0;
 }
 
-int RunPlot(const std::string& csv, const std::string& out_dir) {
-  const std::string dir = out_dir.empty() ? std::filesystem::absolute(csv).parent_path().string() : out_dir;
+int RunPlot(const std::string& file, const std::string& out_dir) {
+  const std::string dir = out_dir.empty() ? std::filesystem::absolute(file).parent_path().string() : out_dir;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
+  // An MCAP recording is plotted from its State table, kept as DIR/<name>.csv beside the plots.
+  std::string csv = file;
+  if (mcap::IsMcap(file)) {
+    try {
+      csv = dir + "/" + std::filesystem::path(file).stem().string() + ".csv";
+      std::ofstream(csv) << mcap::StateCsv(mcap::Read(file));
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "rotorlab plot: %s\n", e.what());
+      return 1;
+    }
+  }
   // Controller changes from the file's controller column, if it has one.
   std::vector<std::pair<double, std::string>> changes;
   try {

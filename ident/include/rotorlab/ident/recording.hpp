@@ -1,7 +1,8 @@
 #pragma once
 // A recorded run for identification: the inputs the plant got and the outputs it gave, sample by
 // sample, from `rotorlab experiment`'s data.csv (t_s, u_NAME, y_NAME) or a `rotorlab record` CSV
-// (t[s], u_NAME[unit], y_NAME[unit]). The measured outputs (y_), never the simulator's y_true_.
+// (t[s], u_NAME[unit], y_NAME[unit]), or the State messages of an MCAP recording (record --format
+// mcap, an experiment's run.mcap). The measured outputs (y_), never the simulator's y_true_.
 // Not realtime-safe.
 
 #include <span>
