@@ -38,6 +38,7 @@ bench: build
 	bench/latency.sh --build $(BUILD) --seconds 60
 	bench/swap.sh $(BUILD) 5000
 	$(BUILD)/bench/bench_plugin_update
+	$(BUILD)/bench/bench_json_writer --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	bench/lqg_synthesis.sh $(BUILD)
 	bench/type_reduction.sh $(BUILD)
 	bench/preflight.sh $(BUILD) 20

@@ -24,3 +24,9 @@ add_executable(bench_type_reduction type_reduction.cpp)
 target_link_libraries(bench_type_reduction PRIVATE rotorlab::control benchmark::benchmark)
 rotorlab_target_defaults(bench_type_reduction)
 set_target_properties(bench_type_reduction PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# The JSON writer against nlohmann::json on the State line (issue 24; docs/performance.md "JSON").
+add_executable(bench_json_writer json_writer.cpp)
+target_link_libraries(bench_json_writer PRIVATE rotorlab::common nlohmann_json::nlohmann_json benchmark::benchmark)
+rotorlab_target_defaults(bench_json_writer)
+set_target_properties(bench_json_writer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

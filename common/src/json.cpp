@@ -1,5 +1,6 @@
 #include "rotorlab/common/json.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -81,9 +82,11 @@ Writer& Writer::Number(double value) {
     out_ += "null";
     return *this;
   }
+  // std::to_chars with a precision prints what printf's %.17g prints, without the locale and
+  // format-string work (bench/json_writer: the State line in half the time).
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", value);
-  out_ += buf;
+  const auto end = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general, 17).ptr;
+  out_.append(buf, static_cast<size_t>(end - buf));
   return *this;
 }
 Writer& Writer::Integer(int64_t value) {

@@ -2,6 +2,10 @@
 // A minimal JSON writer for the CLI's --json outputs (a documented interface: see docs/cli.md).
 // Not realtime-safe (builds a std::string). Numbers are printed with 17 significant digits so that
 // a double round-trips; non-finite numbers become null, since JSON has no NaN.
+// Why not nlohmann::json, which the project parses with: it prints the shortest text that reads
+// back (0.1, not 0.10000000000000001), so every documented output would change its bytes, and it
+// takes 1.6x the time for a State line (bench/json_writer, docs/performance.md "JSON"). New
+// messages without such a history (the Foxglove protocol's, the MCAP command audit) use nlohmann.
 
 #include <cstdint>
 #include <span>
