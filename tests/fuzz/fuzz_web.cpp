@@ -23,8 +23,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } else {
     const auto route = rotorlab::web::RouteRequest(*head, {rotorlab::web::foxglove::kSubprotocol});
     if (route.kind == rotorlab::web::Route::Kind::kFile) {
+      // Under the root: relative, no segment "." or ".." ("a..b" is a name), no backslash or escape.
       const std::string& f = route.file;
-      if (f.empty() || f.front() == '/' || f.find("..") != std::string::npos || f.find('\\') != std::string::npos || f.find('%') != std::string::npos) std::abort();
+      if (f.empty() || f.front() == '/' || f.find('\\') != std::string::npos || f.find('%') != std::string::npos) std::abort();
+      size_t start = 0;
+      while (start <= f.size()) {
+        size_t slash = f.find('/', start);
+        if (slash == std::string::npos) slash = f.size();
+        const std::string_view part(f.data() + start, slash - start);
+        if (part == ".." || part == ".") std::abort();
+        start = slash + 1;
+      }
     }
     if (route.kind == rotorlab::web::Route::Kind::kRefused && (route.status < 400 || route.status > 499)) std::abort();
   }

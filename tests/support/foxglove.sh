@@ -11,14 +11,7 @@ build=$1
 src=$2
 bin=$build/bin
 work=$(mktemp -d /tmp/rotorlab-foxglove.XXXXXX)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  sleep 0.3
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; for f in "$work"/*.err; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
+source "$src/tests/support/processes.sh"
 [ -d "$src/web/node_modules/@foxglove/ws-protocol" ] || fail "@foxglove/ws-protocol missing: scripts/install-deps.sh runs npm ci in web/"
 
 rig=fox-$$

@@ -6,21 +6,15 @@
 #      agree; `rotorlab identify` and `rotorlab plot` read it as they read data.csv;
 #   2. a live rig recorded by `rotorlab record --format mcap --compression lz4` beside
 #      `rotorlab record` to CSV: the same State values for the same cycles, Status and Event
-#      messages, and the command audit (the Command sent during the record and its reply).
+#      messages, and the command audit (a Command sent through the web station during the record,
+#      and its reply).
 # Usage: mcap.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
 src=$2
 bin=$build/bin
 work=$(mktemp -d /tmp/rotorlab-mcap.XXXXXX)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  sleep 0.3
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; for f in "$work"/*.err; do [ -s "$f" ] && { echo "--- $f" >&2; tail -20 "$f" >&2; }; done; exit 1; }
+source "$src/tests/support/processes.sh"
 [ -d "$src/web/node_modules/@mcap/core" ] || fail "@mcap/core missing: scripts/install-deps.sh runs npm ci in web/"
 
 # 1. An experiment's run.mcap.
@@ -81,12 +75,22 @@ pids+=($!)
 "$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
 pids+=($!)
 "$bin/rotorlab" status -c "$work/rig.toml" --timeout 20 > /dev/null || fail "the rig did not come up"
+# The command comes from a client that runs before the recorders start (the web station), so that
+# its writer knows their readers when it writes (docs/monitoring.md: a client that writes at once,
+# as the CLI does, may not reach a recorder it has not discovered yet; its reply always does).
+head -c 24 /dev/urandom | base64 | tr -d '/+=' > "$work/token"
+"$bin/rotorlab" web -c "$work/rig.toml" --port 0 --port-file "$work/port" --operator-token-file "$work/token" > "$work/web.out" 2> "$work/web.err" &
+pids+=($!)
+for _ in $(seq 100); do [ -s "$work/port" ] && break; sleep 0.1; done
+[ -s "$work/port" ] || fail "rotorlab web did not start"
+sleep 1
 "$bin/rotorlab" record -c "$work/rig.toml" --format mcap --compression lz4 --out "$work/live.mcap" --seconds 5 2> "$work/record-mcap.err" &
 rec_mcap=$!
 "$bin/rotorlab" record -c "$work/rig.toml" --out "$work/live.csv" --seconds 5 2> "$work/record-csv.err" &
 rec_csv=$!
 sleep 2
-"$bin/rotorlab" set reference 0.25,0.15 -c "$work/rig.toml" > "$work/set.out" 2> "$work/set.err" || fail "set reference"
+node "$src/web/tests/ws_command.mjs" --url "ws://127.0.0.1:$(cat "$work/port")/ws" --token-file "$work/token" \
+  --command '{"verb":"reference","values":[0.25,0.15]}' > "$work/set.out" 2> "$work/set.err" || fail "the reference through the station: $(cat "$work/set.err")"
 wait $rec_mcap || fail "record --format mcap: $(cat "$work/record-mcap.err")"
 wait $rec_csv || fail "record to CSV: $(cat "$work/record-csv.err")"
 cat "$work/record-mcap.err"
@@ -114,7 +118,7 @@ check(len(states) >= 500 and len(common) >= 0.95 * min(len(states), len(rows)) a
       f"{len(states)} State messages, {len(rows)} CSV rows; {same} of the {len(common)} cycles in both equal")
 check(len(by("status")) >= 5, f"{len(by('status'))} Status messages")
 commands = [c for c in by("command") if c["verb"] == "reference"]
-check(len(commands) == 1 and commands[0]["values"] == [0.25, 0.15] and commands[0]["client"] and commands[0]["topic"] == "rotorlab_Command",
+check(len(commands) == 1 and commands[0]["values"] == [0.25, 0.15] and ":web/127.0.0.1" in commands[0]["client"] and commands[0]["topic"] == "rotorlab_Command",
       f"the command audit: {commands}")
 replies = [r for r in by("command_reply") if commands and r["id"] == commands[0]["id"] and r["client"] == commands[0]["client"]]
 check(len(replies) == 1 and replies[0]["result"] == 0 and replies[0]["effective_cycle"] > 0, f"its reply: {replies}")

@@ -8,14 +8,7 @@ src=$2
 bin=$build/bin
 out=$build/web-e2e
 work=$(mktemp -d /tmp/rotorlab-web.XXXXXX)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  sleep 0.3
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; for f in "$work"/*.err; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
+source "$src/tests/support/processes.sh"
 [ -x /usr/bin/chromium ] || fail "Debian's chromium is not installed (scripts/install-deps.sh)"
 [ -d "$src/web/node_modules/playwright-core" ] || fail "playwright-core missing: scripts/install-deps.sh runs npm ci in web/"
 

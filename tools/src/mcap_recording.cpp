@@ -11,12 +11,6 @@ using nlohmann::json;
 
 std::string Dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
 
-json Typed(const char* type, const char* description) { return {{"type", type}, {"description", description}}; }
-
-std::string Schema(const char* title, json properties) {
-  return Dump({{"$schema", "https://json-schema.org/draft/2020-12/schema"}, {"title", title}, {"type", "object"}, {"properties", std::move(properties)}});
-}
-
 struct KindInfo {
   const char* suffix;
   const char* schema_name;
@@ -33,37 +27,17 @@ KindInfo Info(RecordedKind k) {
   return {"unknown", "unknown"};
 }
 
-std::string SchemaText(RecordedKind k) {
-  const json numbers = {{"type", "array"}, {"items", {{"type", "number"}}}};
+const std::string& SchemaText(RecordedKind k) {
+  namespace fox = web::foxglove;
   switch (k) {
-    case RecordedKind::kState: return web::foxglove::StateSchema();
-    case RecordedKind::kStatus: return web::foxglove::StatusSchema();
-    case RecordedKind::kEvent: return web::foxglove::EventSchema();
-    case RecordedKind::kCommand:
-      return Schema("rotorlab Command", {{"rig", Typed("string", "the rig addressed")},
-                                         {"client", Typed("string", "who sent it: host:pid:tool")},
-                                         {"id", Typed("integer", "the client's id, echoed in the reply")},
-                                         {"verb", Typed("string", "swap, shadow, reference, params, reset, stop, timing_reset, excite")},
-                                         {"target", Typed("string", "a controller name, or empty")},
-                                         {"values", numbers},
-                                         {"ramp_s", Typed("number", "a reference's ramp [s]")},
-                                         {"text", Typed("string", "parameters or excitation entries (TOML)")},
-                                         {"issued_unix_ns", Typed("integer", "the sender's CLOCK_REALTIME [ns]")},
-                                         {"topic", Typed("string", "the DDS topic, by role")}});
-    case RecordedKind::kCommandReply:
-      return Schema("rotorlab CommandReply", {{"rig", Typed("string", "the rig that answered")},
-                                              {"client", Typed("string", "the client answered")},
-                                              {"id", Typed("integer", "the command's id")},
-                                              {"result", Typed("integer", "0 applied; the codes of docs/cli.md")},
-                                              {"message", Typed("string", "what was done or why not")},
-                                              {"effective_cycle", Typed("integer", "the cycle it took effect at (0: not applied)")},
-                                              {"text", Typed("string", "a JSON payload (parameters, shadow statistics)")}});
-    case RecordedKind::kTrueOutput:
-      return Schema("rotorlab TrueOutput", {{"cycle", Typed("integer", "executive cycle number")},
-                                            {"t", Typed("number", "simulated time [s]")},
-                                            {"y", {{"type", "array"}, {"items", {{"type", "number"}}}, {"description", "the simulated plant's outputs, without sensor noise"}}}});
+    case RecordedKind::kState: return fox::StateSchema();
+    case RecordedKind::kStatus: return fox::StatusSchema();
+    case RecordedKind::kEvent: return fox::EventSchema();
+    case RecordedKind::kCommand: return fox::CommandSchema();
+    case RecordedKind::kCommandReply: return fox::CommandReplySchema();
+    case RecordedKind::kTrueOutput: return fox::TrueOutputSchema();
   }
-  return "{}";
+  return fox::StateSchema();
 }
 
 }  // namespace

@@ -166,29 +166,17 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
     reader.TakeEach<rotorlab_msg_State>([&](const rotorlab_msg_State& s) {
       if (!c.rig_filter.empty() && c.rig_filter != s.rig) return;
       if (options.count > 0 && kept >= options.count) return;
-      if (mcap) {
-        if (!header) {
-          rig = s.rig;
-          mcap->SetLabels(rig, Labels(names.y, s.y._length, "y"), Labels(names.u, s.u._length, "u"));
-          header = true;
-        } else if (s.cycle > last_cycle) {
-          const uint64_t diff = s.cycle - last_cycle;
-          if (step == 0 || diff < step) step = diff;
-          if (diff > step) lost += diff / step - 1;
-        }
-        last_cycle = std::max(last_cycle, s.cycle);
-        const auto now = static_cast<uint64_t>(RealtimeNowNs());
-        mcap->Write(s.rig, RecordedKind::kState, now, now, ToJson(Decode(s)));
-        ++kept;
-        return;
-      }
       if (!header) {
         rig = s.rig;
-        out << "t[s],cycle";
-        for (uint32_t i = 0; i < s.y._length; ++i) out << ',' << Column(names.y, "y", i);
-        for (uint32_t i = 0; i < s.r._length; ++i) out << ',' << Column(names.r, "r", i);
-        for (uint32_t i = 0; i < s.u._length; ++i) out << ',' << Column(names.u, "u", i);
-        out << ",controller\n";
+        if (mcap) {
+          mcap->SetLabels(rig, Labels(names.y, s.y._length, "y"), Labels(names.u, s.u._length, "u"));
+        } else {
+          out << "t[s],cycle";
+          for (uint32_t i = 0; i < s.y._length; ++i) out << ',' << Column(names.y, "y", i);
+          for (uint32_t i = 0; i < s.r._length; ++i) out << ',' << Column(names.r, "r", i);
+          for (uint32_t i = 0; i < s.u._length; ++i) out << ',' << Column(names.u, "u", i);
+          out << ",controller\n";
+        }
         header = true;
       } else if (s.cycle > last_cycle) {
         // Gaps in the cycle numbers, at the publication step (the smallest one seen without a config).
@@ -197,6 +185,12 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
         if (diff > step) lost += diff / step - 1;
       }
       last_cycle = std::max(last_cycle, s.cycle);
+      ++kept;
+      if (mcap) {
+        const auto now = static_cast<uint64_t>(RealtimeNowNs());
+        mcap->Write(s.rig, RecordedKind::kState, now, now, ToJson(Decode(s)));
+        return;
+      }
       std::snprintf(num, sizeof num, "%.17g", s.t);
       out << num << ',' << s.cycle;
       for (const auto* seq : {&s.y, &s.r, &s.u}) {
@@ -206,7 +200,6 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
         }
       }
       out << ',' << s.controller << '\n';
-      ++kept;
     });
   }
   if (mcap) {

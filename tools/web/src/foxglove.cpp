@@ -117,6 +117,38 @@ const std::string& EventSchema() {
   return s;
 }
 
+const std::string& CommandSchema() {
+  static const std::string s = SchemaText("rotorlab Command", {{"rig", Typed("string", "the rig addressed")},
+                                                               {"client", Typed("string", "who sent it: host:pid:tool")},
+                                                               {"id", Typed("integer", "the client's id, echoed in the reply")},
+                                                               {"verb", Typed("string", "swap, shadow, reference, params, reset, stop, timing_reset, excite")},
+                                                               {"target", Typed("string", "a controller name, or empty")},
+                                                               {"values", Numbers("the verb's numbers (a reference: one per output)")},
+                                                               {"ramp_s", Typed("number", "a reference's ramp [s]")},
+                                                               {"text", Typed("string", "parameters or excitation entries (TOML)")},
+                                                               {"issued_unix_ns", Typed("integer", "the sender's CLOCK_REALTIME [ns]")},
+                                                               {"topic", Typed("string", "the DDS topic, by role")}});
+  return s;
+}
+
+const std::string& CommandReplySchema() {
+  static const std::string s = SchemaText("rotorlab CommandReply", {{"rig", Typed("string", "the rig that answered")},
+                                                                    {"client", Typed("string", "the client answered")},
+                                                                    {"id", Typed("integer", "the command's id")},
+                                                                    {"result", Typed("integer", "0 applied; the codes of docs/cli.md")},
+                                                                    {"message", Typed("string", "what was done or why not")},
+                                                                    {"effective_cycle", Typed("integer", "the cycle it took effect at (0: not applied)")},
+                                                                    {"text", Typed("string", "a JSON payload (parameters, shadow statistics)")}});
+  return s;
+}
+
+const std::string& TrueOutputSchema() {
+  static const std::string s = SchemaText("rotorlab TrueOutput", {{"cycle", Typed("integer", "executive cycle number")},
+                                                                  {"t", Typed("number", "simulated time [s]")},
+                                                                  {"y", Numbers("the simulated plant's outputs, without sensor noise")}});
+  return s;
+}
+
 std::string ServerInfo(const std::string& name, bool client_publish, const std::map<std::string, std::string>& metadata, const std::string& session_id) {
   json capabilities = json::array();
   if (client_publish) capabilities.push_back("clientPublish");

@@ -31,10 +31,15 @@ struct Channel {
 };
 
 /// The JSON Schemas of rotorlab's State, Status and Event messages as `rotorlab monitor --json`,
-/// `rotorlab status --json` and `rotorlab events --json` print them.
+/// `rotorlab status --json` and `rotorlab events --json` print them; and of the messages an MCAP
+/// recording adds (tools/src/mcap_recording.hpp): a Command, a CommandReply, an experiment's true
+/// outputs.
 const std::string& StateSchema();
 const std::string& StatusSchema();
 const std::string& EventSchema();
+const std::string& CommandSchema();
+const std::string& CommandReplySchema();
+const std::string& TrueOutputSchema();
 
 std::string ServerInfo(const std::string& name, bool client_publish, const std::map<std::string, std::string>& metadata, const std::string& session_id);
 std::string Advertise(const std::vector<Channel>& channels);
