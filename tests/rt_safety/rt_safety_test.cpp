@@ -307,7 +307,11 @@ TEST(RtSafetyPositiveControl, AMisbehavingPluginIsSeenByEveryCounter) {
   }
   GuardOptions o;
   o.plugin_dir = plugins;
-  o.variant = {{"rig.controller", "\"bad_rt\""}, {"executive.controller_budget_us", "100000.0"}};
+  // Each of its system calls stops at strace, which runs at normal priority: in one CI run an
+  // update took over 100 ms (two RT rigs of other tests on the CPUs), the hang guard interrupted
+  // it and the trace then saw the safe output's cycles. The guards' limits are not what is tested
+  // here: a second for each.
+  o.variant = {{"rig.controller", "\"bad_rt\""}, {"executive.controller_budget_us", "1000000.0"}, {"safety.hang_ms", "1000.0"}};
   o.append_toml = "[controllers.bad_rt]\nplugin = \"bad_rt\"\n[controllers.bad_rt.params]\nafter = 0\n";
   const GuardedRun run = RunGuarded("trms-lockstep.toml", "positive", 46, o);
   // Once per update, and the counting window's edges cut one or two updates off: 90 % of the cycles.
