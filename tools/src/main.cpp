@@ -10,6 +10,26 @@
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/config/error.hpp"
 
+namespace {
+
+// An option whose words name the values of an enum (a closed set): CLI11's own transformer prints
+// the enum's byte in its error message, which truncated it ("Check xml value in {csv->"). This one
+// refuses with the words: "--format: xml is not one of csv, mcap".
+template <typename E>
+CLI::Option* AddChoice(CLI::App* sub, const std::string& name, E& target, const std::map<std::string, E>& words, const std::string& help) {
+  std::string list;
+  for (const auto& [word, value] : words) list += (list.empty() ? "" : "|") + word;
+  return sub->add_option_function<std::string>(name, [&target, words](const std::string& word) { target = words.at(word); }, help)
+      ->check(CLI::Validator(
+          [words, list](std::string& word) {
+            return words.count(word) != 0 ? std::string() : word + " is not one of " + list;
+          },
+          list))
+      ->option_text(list);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"rotorlab - watch and command rotorlab rigs over DDS"};
   app.require_subcommand(1);
@@ -36,10 +56,10 @@ int main(int argc, char** argv) {
   add_connect(rec);
   rec->add_option("--out", record.out, "CSV file (written as samples arrive) or MCAP file (--format mcap)")->required();
   const std::map<std::string, rotorlab::tools::RecordFormat> kFormats{{"csv", rotorlab::tools::RecordFormat::kCsv}, {"mcap", rotorlab::tools::RecordFormat::kMcap}};
-  rec->add_option("--format", record.format, "csv (default) or mcap")->transform(CLI::CheckedTransformer(kFormats))->option_text("csv|mcap");
+  AddChoice(rec, "--format", record.format, kFormats, "csv (default) or mcap");
   const std::map<std::string, rotorlab::mcap::Compression> kCompressions{
       {"zstd", rotorlab::mcap::Compression::kZstd}, {"lz4", rotorlab::mcap::Compression::kLz4}, {"none", rotorlab::mcap::Compression::kNone}};
-  rec->add_option("--compression", record.compression, "MCAP chunks: zstd (default), lz4 or none")->transform(CLI::CheckedTransformer(kCompressions))->option_text("zstd|lz4|none");
+  AddChoice(rec, "--compression", record.compression, kCompressions, "MCAP chunks: zstd (default), lz4 or none");
   rec->add_option("--seconds", record.seconds, "stop after this many seconds")->check(CLI::NonNegativeNumber);
   rec->add_option("--count", record.count, "stop after N samples")->check(CLI::NonNegativeNumber);
 
@@ -183,8 +203,7 @@ int main(int argc, char** argv) {
   exp->add_flag("--no-mcap", no_mcap, "skip run.mcap");
   exp->add_flag("-q,--quiet", experiment.quiet, "no progress bar");
   exp->add_flag("--check", experiment.check, "validate the scenario and configure its controllers; start nothing");
-  exp->add_option("--engine", experiment.engine, "stack (default): RouDi, rotorlabd, rotorlab-sim; inproc: the same simulator and control loop in this process")
-      ->transform(CLI::CheckedTransformer(kEngines))->option_text("stack|inproc");
+  AddChoice(exp, "--engine", experiment.engine, kEngines, "stack (default): RouDi, rotorlabd, rotorlab-sim; inproc: the same simulator and control loop in this process");
 
   // Campaigns: one scenario many times, each run with its own draw (docs/campaigns.md).
   rotorlab::tools::CampaignOptions campaign;
@@ -193,8 +212,7 @@ int main(int argc, char** argv) {
   campaign_cmd->add_option("spec", campaign.spec, "campaign file (docs/campaigns.md)")->required();
   campaign_cmd->add_option("--out", campaign.out_dir, "output directory (created)")->required();
   campaign_cmd->add_option("--workers", campaign.workers, "runs at a time (default: one per CPU)")->check(CLI::PositiveNumber);
-  campaign_cmd->add_option("--engine", campaign.engine, "inproc (default): each run in one process; stack: RouDi, rotorlabd, rotorlab-sim")
-      ->transform(CLI::CheckedTransformer(kEngines))->option_text("stack|inproc");
+  AddChoice(campaign_cmd, "--engine", campaign.engine, kEngines, "inproc (default): each run in one process; stack: RouDi, rotorlabd, rotorlab-sim");
   campaign_cmd->add_flag("--no-plots", campaign_no_plots, "skip the PNG plots");
   campaign_cmd->add_flag("-q,--quiet", campaign.quiet, "no progress bar");
   campaign_cmd->add_flag("--slurm", campaign.slurm, "run as a Slurm job array (sbatch; --workers tasks, default 16), then gather here");

@@ -399,7 +399,8 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
            last_status[st.rig] = Message("status", [&](json::Writer& w) { w.Key("status").Raw(status_json); });
            server->Broadcast(last_status[st.rig]);
            if (std::string(st.mode) != "stopped") advertise_rig(st.rig);
-           forward(rig_channels[st.rig].status, RigTimeNs(st.uptime_s), status_json);
+           const auto ch = rig_channels.find(st.rig);
+           if (ch != rig_channels.end() && ch->second.advertised) forward(ch->second.status, RigTimeNs(st.uptime_s), status_json);
          })) {
       if (change.kind == RigWatch::Change::kLost) {
         lost[change.rig] = Message("lost", [&](json::Writer& w) { w.Key("rig").String(change.rig).Key("why").String(change.why).Key("silent_s").Number(change.silent_s); });
