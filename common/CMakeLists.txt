@@ -1,4 +1,4 @@
-rotorlab_library(common SOURCES src/json.cpp)
+rotorlab_library(common SOURCES src/json.cpp src/number_text.cpp)
 # The programs' logging (spdlog, journald): a separate target, so that rt/, control/, plants/ and
 # plugins/ never link spdlog through common.
 rotorlab_library(logging SOURCES logging/logging.cpp PUBLIC_DEPS rotorlab::common PRIVATE_DEPS spdlog::spdlog PkgConfig::SYSTEMD)

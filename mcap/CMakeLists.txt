@@ -4,5 +4,5 @@
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 rotorlab_library(mcap SOURCES src/mcap.cpp src/state_table.cpp
-  PRIVATE_DEPS PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS rotorlab::common PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json)
 rotorlab_unit_test(mcap_unit_tests SOURCES tests/mcap_test.cpp DEPS rotorlab::mcap)

@@ -1,6 +1,7 @@
 #include "rotorlab/common/json.hpp"
 
-#include <charconv>
+#include "rotorlab/common/number_text.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -82,11 +83,7 @@ Writer& Writer::Number(double value) {
     out_ += "null";
     return *this;
   }
-  // std::to_chars with a precision prints what printf's %.17g prints, without the locale and
-  // format-string work (bench/json_writer: the State line in half the time).
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general, 17).ptr;
-  out_.append(buf, static_cast<size_t>(end - buf));
+  AppendExactText(out_, value);
   return *this;
 }
 Writer& Writer::Integer(int64_t value) {

@@ -1,4 +1,5 @@
 #include "rotorlab/common/json.hpp"
+#include "rotorlab/common/number_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -57,4 +58,10 @@ TEST(JsonWriter, NumbersAreTheBytesOfPercent17g) {
     if (w.str() != buf && ++differ < 5) ADD_FAILURE() << w.str() << " vs " << buf;
   }
   EXPECT_EQ(differ, 0U) << "of " << values.size();
+  // ExactText (the same conversion, for CSV files) also for what JSON writes as null.
+  for (const double v : {std::nan(""), -std::nan(""), HUGE_VAL, -HUGE_VAL, 0.1, -2.5e-310}) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    EXPECT_EQ(rotorlab::ExactText(v), buf);
+  }
 }

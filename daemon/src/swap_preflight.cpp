@@ -8,17 +8,14 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "rotorlab/common/number_text.hpp"
 #include "rotorlab/common/child_process.hpp"
 #include "rotorlab/preflight/process.hpp"
 
 namespace rotorlab::daemon {
 namespace {
 
-std::string Number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string Number(double v) { return ExactText(v); }
 
 std::string Values(const double* v, size_t n) {
   std::string out;

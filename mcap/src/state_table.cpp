@@ -1,6 +1,7 @@
 #include "rotorlab/mcap/state_table.hpp"
 
-#include <cstdio>
+#include "rotorlab/common/number_text.hpp"
+
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -19,12 +20,6 @@ std::vector<std::string> Split(const std::string& list) {
     start = comma + 1;
   }
   return out;
-}
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 const nlohmann::json& Array(const nlohmann::json& m, const char* key, const std::string& topic) {
@@ -85,13 +80,13 @@ std::string StateCsv(const File& file, const std::string& rig) {
       csv += "\n";
       header = true;
     }
-    csv += Num(j["t"].get<double>()) + "," + std::to_string(cycle);
+    csv += ExactText(j["t"].get<double>()) + "," + std::to_string(cycle);
     for (const auto* a : {&y, &r, &u}) {
-      for (const auto& v : *a) csv += "," + (v.is_number() ? Num(v.get<double>()) : std::string("nan"));
+      for (const auto& v : *a) csv += "," + (v.is_number() ? ExactText(v.get<double>()) : std::string("nan"));
     }
     csv += "," + (j.contains("controller") && j["controller"].is_string() ? j["controller"].get<std::string>() : std::string());
     if (!true_y.empty()) {
-      for (size_t i = 0; i < y.size(); ++i) csv += "," + (t != true_y.end() && i < t->second.size() ? Num(t->second[i]) : std::string("nan"));
+      for (size_t i = 0; i < y.size(); ++i) csv += "," + (t != true_y.end() && i < t->second.size() ? ExactText(t->second[i]) : std::string("nan"));
     }
     csv += "\n";
   }

@@ -1,5 +1,6 @@
 #include "rotorlab/host/plugin_host.hpp"
 
+#include "rotorlab/common/number_text.hpp"
 #include "rotorlab/plants/plant_factory.hpp"
 #include "rotorlab/plugin.hpp"
 
@@ -69,9 +70,7 @@ RigShape RigShapeOf(const config::Deployment& deployment, const plants::Plant& p
     }
     if (text.back() == '=') text += plants::DefaultModel(deployment.rig.plant);
     for (const auto& p : plants::BuildPlant(deployment.rig.plant, deployment.plant).parameters) {
-      char value[40];
-      std::snprintf(value, sizeof value, "%.17g", p.value);
-      text += ";" + p.name + "=" + value;
+      text += ";" + p.name + "=" + ExactText(p.value);
     }
     rig.plant_parameters = text;
   }

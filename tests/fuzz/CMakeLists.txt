@@ -17,7 +17,7 @@ set(root ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 set(sanitize -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
 add_library(fuzzed STATIC ${root}/config/src/deployment.cpp ${root}/config/src/scenario.cpp ${root}/config/src/section.cpp
             ${root}/config/src/excitation_tables.cpp ${root}/config/src/includes.cpp ${root}/control/src/excitation.cpp
-            ${root}/protocol/src/command.cpp ${root}/common/src/json.cpp)
+            ${root}/protocol/src/command.cpp ${root}/common/src/json.cpp ${root}/common/src/number_text.cpp)
 target_include_directories(fuzzed PUBLIC ${root}/config/include ${root}/config/src ${root}/common/include ${root}/protocol/include ${root}/control/include)
 target_link_libraries(fuzzed PUBLIC tomlplusplus::tomlplusplus)
 target_compile_options(fuzzed PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g -O1)

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "rotorlab/common/number_text.hpp"
 #include "rotorlab/common/child_process.hpp"
 #include "rotorlab/common/csv_table.hpp"
 #include "rotorlab/common/json.hpp"
@@ -177,11 +178,7 @@ void WriteRunsCsv(const std::string& path, const config::CampaignSpec& spec, con
     for (const auto& m : kMetrics) out << "," << a << "." << m;
   }
   out << "\n";
-  char buf[32];
-  auto number = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return std::string(buf);
-  };
+  auto number = [](double v) { return ExactText(v); };
   for (const auto& r : results) {
     out << r.index << "," << r.draw.seed;
     for (double f : r.draw.factors) out << "," << number(f);

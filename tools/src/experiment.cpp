@@ -20,6 +20,7 @@
 
 #include "commands.hpp"
 #include "mcap_recording.hpp"
+#include "rotorlab/common/number_text.hpp"
 #include "rotorlab/common/child_process.hpp"
 #include "rotorlab/common/csv_table.hpp"
 #include "rotorlab/common/json.hpp"
@@ -134,11 +135,7 @@ void WriteData(const std::string& path, const Record& rec, const plants::Plant& 
   out << ",controller";
   for (auto n : plant.output_names()) out << ",y_true_" << n;
   out << "\n";
-  char buf[32];
-  auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-  };
+  auto num = [](double v) { return ExactText(v); };
   for (size_t k = 0; k < rec.samples.size(); ++k) {
     const StateSample& s = rec.samples[k];
     out << num(s.t) << ',' << s.cycle;

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "mcap_recording.hpp"
+#include "rotorlab/common/number_text.hpp"
 #include "rotorlab/common/csv_table.hpp"
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/common/signals.hpp"
@@ -154,7 +155,6 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
   uint64_t step = names.decimation > 0 ? static_cast<uint64_t>(names.decimation) : 0;
   bool header = false;
   std::string rig;
-  char num[32];
   while (!TerminationRequested() && !(options.seconds > 0 && elapsed() >= options.seconds) && !(options.count > 0 && kept >= options.count)) {
     if (kept == 0 && elapsed() > connect.timeout_s) {
       std::fprintf(stderr, "rotorlab record: %s\n", NoAnswerMessage("State", c, connect.timeout_s).c_str());
@@ -191,13 +191,9 @@ int RunRecord(const ConnectOptions& connect, const RecordOptions& options) {
         mcap->Write(s.rig, RecordedKind::kState, now, now, ToJson(Decode(s)));
         return;
       }
-      std::snprintf(num, sizeof num, "%.17g", s.t);
-      out << num << ',' << s.cycle;
+      out << ExactText(s.t) << ',' << s.cycle;
       for (const auto* seq : {&s.y, &s.r, &s.u}) {
-        for (uint32_t i = 0; i < seq->_length; ++i) {
-          std::snprintf(num, sizeof num, "%.17g", seq->_buffer[i]);
-          out << ',' << num;
-        }
+        for (uint32_t i = 0; i < seq->_length; ++i) out << ',' << ExactText(seq->_buffer[i]);
       }
       out << ',' << s.controller << '\n';
     });

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "rotorlab/common/number_text.hpp"
 #include "rotorlab/common/json.hpp"
 #include "rotorlab/config/deployment.hpp"
 #include "rotorlab/engine/inproc_run.hpp"
@@ -67,11 +68,7 @@ int RunReplayCommand(const ReplayOptions& options) {
     for (auto n : plant->input_names()) out << ",u_" << n;
     for (auto n : plant->input_names()) out << ",u_replay_" << n;
     out << ",replay_safe_output\n";
-    char buf[32];
-    auto number = [&](double v) {
-      std::snprintf(buf, sizeof buf, "%.17g", v);
-      return std::string(buf);
-    };
+    auto number = [](double v) { return ExactText(v); };
     for (size_t k = 0; k < rows; ++k) {
       out << number(rec.t_s[k]);
       for (const auto& y : rec.y) out << "," << number(y[k]);
