@@ -289,7 +289,7 @@ uint16_t Writer::AddSchema(const std::string& name, const std::string& encoding,
 
 uint16_t Writer::AddChannel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding, const Metadata& metadata) {
   if (schema_id > schema_count_) throw std::runtime_error(path_ + ": channel " + topic + " on schema " + std::to_string(schema_id) + ", not added");
-  const auto id = static_cast<uint16_t>(channels_known_.size());
+  const uint16_t id = channel_count_++;
   std::string content;
   U16(content, id);
   U16(content, schema_id);
@@ -304,13 +304,12 @@ uint16_t Writer::AddChannel(uint16_t schema_id, const std::string& topic, const 
   const std::string r = Record(kChannel, content);
   channels_ += r;
   chunk_ += r;
-  channels_known_[id] = true;
   return id;
 }
 
 void Writer::Write(uint16_t channel_id, uint32_t sequence, uint64_t log_time_ns, uint64_t publish_time_ns, std::string_view data) {
   if (closed_) throw std::runtime_error(path_ + ": written after Close()");
-  if (channels_known_.count(channel_id) == 0) throw std::runtime_error(path_ + ": a message on channel " + std::to_string(channel_id) + ", not added");
+  if (channel_id >= channel_count_) throw std::runtime_error(path_ + ": a message on channel " + std::to_string(channel_id) + ", not added");
   chunk_index_[channel_id].emplace_back(log_time_ns, chunk_.size());
   U8(chunk_, kMessage);
   U64(chunk_, 2 + 4 + 8 + 8 + data.size());
@@ -393,7 +392,7 @@ void Writer::Close() {
   std::string stats;
   U64(stats, message_count_);
   U16(stats, schema_count_);
-  U32(stats, static_cast<uint32_t>(channels_known_.size()));
+  U32(stats, channel_count_);
   U32(stats, 0);  // attachments
   U32(stats, 0);  // metadata
   U32(stats, static_cast<uint32_t>(chunks_.size()));

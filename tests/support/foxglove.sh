@@ -23,15 +23,7 @@ done
 sed -i -e 's/^cpu = 1 /cpu = -1 /' -e 's/^priority = 80 /priority = 70 /' "$work/$second.toml"
 head -c 24 /dev/urandom | base64 | tr -d '/+=' > "$work/token"
 
-start_rig() {  # NAME: its daemon's pid in $daemon_pid
-  "$bin/rotorlabd" --config "$work/$1.toml" > "$work/$1-daemon.out" 2> "$work/$1-daemon.err" &
-  daemon_pid=$!
-  pids+=($daemon_pid)
-  "$bin/rotorlab-sim" --config "$work/$1.toml" > "$work/$1-sim.out" 2> "$work/$1-sim.err" &
-  sim_pid=$!
-  pids+=($sim_pid)
-}
-start_rig "$rig"
+start_rig "$work/$rig.toml" "$rig"
 "$bin/rotorlab" status -c "$work/$rig.toml" --timeout 20 > /dev/null || fail "the rig did not come up"
 "$bin/rotorlab" web --domain 68 --loopback --port 0 --port-file "$work/port" --rate 20 --operator-token-file "$work/token" \
   > "$work/web.out" 2> "$work/web.err" &
@@ -51,7 +43,7 @@ while IFS= read -r line <&"${NODE[0]}"; do
   echo "node: $line"
   case $line in
     ready-for-second-rig)
-      start_rig "$second"
+      start_rig "$work/$second.toml" "$second"
       second_daemon=$daemon_pid
       second_sim=$sim_pid ;;
     second-rig-seen)
@@ -92,7 +84,8 @@ matched = [(payload, monitor[p["cycle"]]) for _, payload, p in states if p["cycl
 same = sum(a == b for a, b in matched)
 check(len(matched) >= 0.9 * len(states) and same == len(matched),
       f"{same} of {len(matched)} messages found in the monitor's output (of {len(states)}) identical, byte for byte")
-check(result["statuses"] >= 1 and result["events"] >= 0, f"{result['statuses']} Status messages on /{rig}/status")
+check(result["statuses"] >= 1, f"{result['statuses']} Status messages on /{rig}/status")
+check(result["events"] >= 1, f"{result['events']} Event messages on /{rig}/event (the operator's reference is one)")
 refusals = result["refusals"]
 check(len(refusals) >= 2 and all("not authorised" in r for r in refusals[:2]), f"publishing without the token refused: {refusals[:2]}")
 op = result["operator"]

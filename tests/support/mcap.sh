@@ -70,10 +70,7 @@ echo "ok   rotorlab plot run.mcap: outputs.png, inputs.png"
 # 2. A live rig.
 rig=mcap-$$
 sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = 71/" -e "s/^state_decimation = 10 /state_decimation = 5 /" "$src/config/trms-sim.toml" > "$work/rig.toml"
-"$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
-pids+=($!)
-"$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
-pids+=($!)
+start_rig "$work/rig.toml" rig
 "$bin/rotorlab" status -c "$work/rig.toml" --timeout 20 > /dev/null || fail "the rig did not come up"
 # The command comes from a client that runs before the recorders start (the web station), so that
 # its writer knows their readers when it writes (docs/monitoring.md: a client that writes at once,

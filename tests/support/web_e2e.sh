@@ -16,11 +16,8 @@ rig=web-$$
 sed -e "s/name = \"trms\"/name = \"$rig\"/" -e "s/domain = 0/domain = 67/" "$src/config/trms-sim.toml" > "$work/rig.toml"
 head -c 24 /dev/urandom | base64 | tr -d '/+=' > "$work/token"
 
-"$bin/rotorlabd" --config "$work/rig.toml" > "$work/daemon.out" 2> "$work/daemon.err" &
-daemon=$!
-pids+=($daemon)
-"$bin/rotorlab-sim" --config "$work/rig.toml" > "$work/sim.out" 2> "$work/sim.err" &
-pids+=($!)
+start_rig "$work/rig.toml" rig
+daemon=$daemon_pid
 "$bin/rotorlab" web -c "$work/rig.toml" --port 0 --port-file "$work/port" --operator-token-file "$work/token" > "$work/web.out" 2> "$work/web.err" &
 pids+=($!)
 for _ in $(seq 100); do [ -s "$work/port" ] && break; sleep 0.1; done
@@ -31,5 +28,5 @@ node "$src/web/tests/e2e.mjs" --url "http://127.0.0.1:$(cat "$work/port")/" --to
 for _ in $(seq 50); do kill -0 $daemon 2>/dev/null || break; sleep 0.1; done
 kill -0 $daemon 2>/dev/null && fail "the daemon still runs after STOP"
 wait $daemon || fail "the daemon exited with $? after STOP"
-grep -q "stop from .*:web/127.0.0.1" "$work/daemon.err" || fail "the daemon's log does not name the web client that stopped it"
+grep -q "stop from .*:web/127.0.0.1" "$work/rig-daemon.err" || fail "the daemon's log does not name the web client that stopped it"
 echo "screenshots: $out"

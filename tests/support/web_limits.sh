@@ -61,8 +61,9 @@ for s in held:  # all but 16 were answered 503 at once; the 16 are closed at the
     except socket.timeout:
         pass
 dropped_s = time.monotonic() - t0
-check(refused == 184, f"{refused} of 200 from one address answered 503 at once")
-check(closed == 16, f"the other {closed} closed by the server {dropped_s:.1f} s after their half head (request timeout 10 s)")
+per_address = 16  # WebServer::Options::max_per_address, which rotorlab web leaves at its default
+check(refused == 200 - per_address, f"{refused} of 200 from one address answered 503 at once")
+check(closed == per_address, f"the other {closed} closed by the server {dropped_s:.1f} s after their half head (request timeout 10 s)")
 line = answer(connect("127.0.0.1"), b"GET / HTTP/1.1\r\nConnection: close\r\n\r\n")
 check(line == "HTTP/1.1 200 OK", f"127.0.0.1 served again: {line!r}")
 sys.exit(1 if problems else 0)

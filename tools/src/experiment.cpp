@@ -156,8 +156,9 @@ void WriteRunMcap(const std::string& path, const std::string& rig, const Record&
   for (auto n : plant.output_names()) outputs += (outputs.empty() ? "" : ",") + std::string(n);
   for (auto n : plant.input_names()) inputs += (inputs.empty() ? "" : ",") + std::string(n);
   out.SetLabels(rig, outputs, inputs);
+  StateSample s;  // each row under the scenario's rig name (the run's own is rig-expPID)
   for (size_t k = 0; k < rec.samples.size(); ++k) {
-    StateSample s = rec.samples[k];
+    s = rec.samples[k];
     s.rig = rig;
     const auto t_ns = static_cast<uint64_t>(std::llround(std::max(0.0, s.t) * 1e9));
     out.Write(rig, RecordedKind::kState, t_ns, t_ns, ToJson(s));

@@ -69,31 +69,24 @@ struct AuditReaders {
       command_topics.emplace_back(topic);
     }
   }
-  /// Everything that arrived, of the rig `rig` ("" any), to the recording at receipt time.
+  /// Everything that arrived, to the recording.
   void Take(const std::string& rig, McapRecording& out) {
-    auto mine = [&](const char* r) { return rig.empty() || rig == r; };
-    status.TakeEach<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st) {
-      if (!mine(st.rig)) return;
+    // Of the rig `rig` ("" any), stamped with the time it arrived.
+    auto put = [&](const char* from, RecordedKind kind, const std::string& json) {
+      if (!rig.empty() && rig != from) return;
       const auto now = static_cast<uint64_t>(RealtimeNowNs());
-      out.Write(st.rig, RecordedKind::kStatus, now, now, StatusJson(st));
-    });
-    events.TakeEach<rotorlab_msg_Event>([&](const rotorlab_msg_Event& e) {
-      if (!mine(e.rig)) return;
-      const auto now = static_cast<uint64_t>(RealtimeNowNs());
-      out.Write(e.rig, RecordedKind::kEvent, now, now, EventJson(e));
-    });
+      out.Write(from, kind, now, now, json);
+    };
+    status.TakeEach<rotorlab_msg_Status>([&](const rotorlab_msg_Status& st) { put(st.rig, RecordedKind::kStatus, StatusJson(st)); });
+    events.TakeEach<rotorlab_msg_Event>([&](const rotorlab_msg_Event& e) { put(e.rig, RecordedKind::kEvent, EventJson(e)); });
     for (size_t i = 0; i < commands.size(); ++i) {
       commands[i]->TakeEach<rotorlab_msg_Command>([&](const rotorlab_msg_Command& m) {
-        if (!mine(m.rig)) return;
-        const auto now = static_cast<uint64_t>(RealtimeNowNs());
-        out.Write(m.rig, RecordedKind::kCommand, now, now,
-                  CommandJson(m.rig, m.client, m.id, m.verb, m.target, m.values._buffer, m.values._length, m.ramp_s, m.text, m.issued_unix_ns, command_topics[i]));
+        put(m.rig, RecordedKind::kCommand,
+            CommandJson(m.rig, m.client, m.id, m.verb, m.target, m.values._buffer, m.values._length, m.ramp_s, m.text, m.issued_unix_ns, command_topics[i]));
       });
     }
     replies.TakeEach<rotorlab_msg_CommandReply>([&](const rotorlab_msg_CommandReply& r) {
-      if (!mine(r.rig)) return;
-      const auto now = static_cast<uint64_t>(RealtimeNowNs());
-      out.Write(r.rig, RecordedKind::kCommandReply, now, now, CommandReplyJson(r.rig, r.client, r.id, r.result, r.message, r.effective_cycle, r.text));
+      put(r.rig, RecordedKind::kCommandReply, CommandReplyJson(r.rig, r.client, r.id, r.result, r.message, r.effective_cycle, r.text));
     });
   }
   ipc::DdsReader status, events, replies;

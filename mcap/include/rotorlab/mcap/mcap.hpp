@@ -67,8 +67,7 @@ class Writer {
   uint32_t data_crc_ = 0;
   bool closed_ = false;
   std::string schemas_, channels_;  // their records, for the chunk that follows and the summary
-  uint16_t schema_count_ = 0;
-  std::map<uint16_t, bool> channels_known_;
+  uint16_t schema_count_ = 0, channel_count_ = 0;  // ids 1..schema_count_, 0..channel_count_-1
   std::string chunk_;               // the open chunk's records, uncompressed
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;  // per channel: (log time, offset in chunk)
   uint64_t chunk_start_ = 0, chunk_end_ = 0;
