@@ -78,6 +78,11 @@ std::string Message(std::string_view type, const std::function<void(json::Writer
 
 namespace fox = web::foxglove;
 
+// The page's "status" message around a Status's JSON.
+std::string StatusMessage(const std::string& status_json) {
+  return Message("status", [&](json::Writer& w) { w.Key("status").Raw(status_json); });
+}
+
 struct Session {
   std::string peer;
   bool op = false;
@@ -128,8 +133,7 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
 
   std::map<int, Session> sessions;
   std::map<uint64_t, Pending> pending;  // by DDS command id
-  std::map<std::string, std::string> last_status;  // per rig, the "status" message
-  std::map<std::string, std::string> last_status_json;  // per rig, its Status as JSON (Foxglove)
+  std::map<std::string, std::string> last_status;  // per rig, its last Status as JSON
   std::map<std::string, std::string> lost;         // per rig, the "lost" message while lost
   std::deque<std::string> history;                 // the last events, for sessions that join
   std::map<std::string, Clock::time_point> last_state_sent;
@@ -286,8 +290,8 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
           }
           s.subscriptions[sub] = channel;
           // The rig's last Status at once, as DDS keeps it for a late reader (transient-local).
-          const auto st = last_status_json.find(rig->first);
-          if (channel == rig->second.status && st != last_status_json.end()) server->Send(id, fox::MessageData(sub, 0, st->second), true);
+          const auto st = last_status.find(rig->first);
+          if (channel == rig->second.status && st != last_status.end()) server->Send(id, fox::MessageData(sub, 0, st->second), true);
         }
         return;
       case Op::kUnsubscribe:
@@ -349,7 +353,7 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
            w.Key("operator").Bool(false).Key("operator_possible").Bool(!token.empty()).Key("rate_hz").Number(options.rate_hz);
            w.Key("domain").Integer(c.domain).Key("rig_filter").String(c.rig_filter);
          }));
-    for (const auto& [rig, m] : last_status) send(id, m);
+    for (const auto& [rig, status_json] : last_status) send(id, StatusMessage(status_json));
     for (const auto& m : history) send(id, m);
     for (const auto& [rig, m] : lost) send(id, m);
   };
@@ -395,9 +399,8 @@ int RunWeb(const ConnectOptions& connect, const WebOptions& options) {
     });
     for (const auto& change : watch.Poll([&](const rotorlab_msg_Status& st) {
            const std::string status_json = StatusJson(st);
-           last_status_json[st.rig] = status_json;
-           last_status[st.rig] = Message("status", [&](json::Writer& w) { w.Key("status").Raw(status_json); });
-           server->Broadcast(last_status[st.rig]);
+           last_status[st.rig] = status_json;
+           server->Broadcast(StatusMessage(status_json));
            if (std::string(st.mode) != "stopped") advertise_rig(st.rig);
            const auto ch = rig_channels.find(st.rig);
            if (ch != rig_channels.end() && ch->second.advertised) forward(ch->second.status, RigTimeNs(st.uptime_s), status_json);
