@@ -21,7 +21,7 @@
 #include "rotorlab/config/error.hpp"
 #include "driver_shell.hpp"
 #include "rotorlab/rt/rt_setup.hpp"
-#include "sim_log.hpp"
+#include "sim_log_queue.hpp"
 #include "simulator.hpp"
 
 namespace {
@@ -30,11 +30,12 @@ using rotorlab::ipc::ActuatorCommand;
 using rotorlab::ipc::SensorSample;
 
 // The last line the simulator prints: what it applied last, for tests and operators.
-void PrintExitSummary(const std::string& rig, const std::string& mode, const rotorlab::sim::Simulator& sim, const rotorlab::drivers::DriverShell& shell) {
+void PrintExitSummary(const std::string& rig, const std::string& mode, const rotorlab::sim::Simulator& sim, const rotorlab::drivers::DriverShell& shell,
+                      const rotorlab::sim::QueuedSimLog& log) {
   rotorlab::json::Writer w;
   w.BeginObject().Key("event").String("exit").Key("rig").String(rig).Key("mode").String(mode).Key("t").Number(sim.time_s());
   shell.WriteCounters(w);
-  w.Key("lost_samples").Unsigned(sim.lost_samples());
+  w.Key("lost_samples").Unsigned(sim.lost_samples()).Key("log_rows_dropped").Unsigned(log.dropped());
   w.Key("applied_u").Numbers(sim.applied_input()).Key("command_timeout").Bool(sim.in_timeout());
   w.Key("state").Numbers(sim.state()).EndObject();
   std::printf("%s\n", w.str().c_str());
@@ -45,7 +46,7 @@ void PrintExitSummary(const std::string& rig, const std::string& mode, const rot
 // plant integrated, the sensors read (and logged).
 class SimRig final : public rotorlab::drivers::RigEnd {
  public:
-  SimRig(const rotorlab::config::Deployment& d, rotorlab::sim::Simulator& sim, rotorlab::sim::SimLog& log) : d_(d), sim_(sim), log_(log) {}
+  SimRig(const rotorlab::config::Deployment& d, rotorlab::sim::Simulator& sim, rotorlab::sim::QueuedSimLog& log) : d_(d), sim_(sim), log_(log) {}
 
   bool First(int64_t now_ns, SensorSample& sample) noexcept override { return Sense(now_ns, sample); }
   bool Period(int64_t now_ns, const ActuatorCommand* command, SensorSample& sample, bool* timed_out) noexcept override {
@@ -76,7 +77,7 @@ class SimRig final : public rotorlab::drivers::RigEnd {
  private:
   const rotorlab::config::Deployment& d_;
   rotorlab::sim::Simulator& sim_;
-  rotorlab::sim::SimLog& log_;
+  rotorlab::sim::QueuedSimLog& log_;
   bool any_command_ = false;
 };
 
@@ -138,7 +139,9 @@ int main(int argc, char** argv) {
     const auto deployment = rotorlab::config::LoadDeployment(config_path);
     rotorlab::logging::Configure("rotorlab-sim", {deployment.log.level, deployment.log.target});
     rotorlab::sim::Simulator sim(deployment, seed);
-    rotorlab::sim::SimLog log(log_path, sim.plant());  // an empty path: no log
+    // An empty path: no log. Created before the RT request below, so its writer thread is not RT.
+    const bool lockstep = deployment.sim.mode == rotorlab::config::SimMode::kLockstep;
+    rotorlab::sim::QueuedSimLog log(log_path, sim.plant(), lockstep ? rotorlab::sim::QueuedSimLog::WhenFull::kWait : rotorlab::sim::QueuedSimLog::WhenFull::kDrop);
     const std::string& rig = deployment.rig.name;
 
     rotorlab::ipc::InitIceoryxRuntime("rotorlab-sim", rig);
@@ -153,9 +156,10 @@ int main(int argc, char** argv) {
     spdlog::info("rig '{}': {}; {} mode, {} Hz, RK4 step {} s; {}", rig, sim.plant().description(), rotorlab::config::SimModeName(deployment.sim.mode), deployment.sim.rate_hz,
                  deployment.sim.step_s, report.Summary());
 
-    if (deployment.sim.mode == rotorlab::config::SimMode::kLockstep) RunLockstep(shell, sim_rig, sim, duration_s);
+    if (lockstep) RunLockstep(shell, sim_rig, sim, duration_s);
     else shell.RunRealtime(sim_rig, static_cast<int64_t>(std::llround(1e9 * sim.period_s())), duration_s);
-    PrintExitSummary(rig, rotorlab::config::SimModeName(deployment.sim.mode), sim, shell);
+    if (log.dropped() > 0) spdlog::warn("the log's writer fell behind: {} rows dropped (the seq column shows where)", log.dropped());
+    PrintExitSummary(rig, rotorlab::config::SimModeName(deployment.sim.mode), sim, shell, log);
     return 0;
   } catch (const rotorlab::config::ConfigError& e) {
     spdlog::critical("configuration refused: {}", e.what());

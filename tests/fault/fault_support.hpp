@@ -82,10 +82,11 @@ class Rig {
     ++daemon_runs_;
     (void)stack_->StartDaemon({}, dir_ + "/daemon" + std::to_string(daemon_runs_));
   }
-  void StartSim(const std::vector<std::string>& args = {}) {
+  /// `log_path`: the simulator's --log (default simN.csv in the rig's directory).
+  void StartSim(const std::vector<std::string>& args = {}, const std::string& log_path = "") {
     ++sim_runs_;
     const std::string tag = dir_ + "/sim" + std::to_string(sim_runs_);
-    sim_log_ = tag + ".csv";
+    sim_log_ = log_path.empty() ? tag + ".csv" : log_path;
     std::vector<std::string> argv{"--log", sim_log_};
     argv.insert(argv.end(), args.begin(), args.end());
     (void)stack_->StartSim(argv, tag);

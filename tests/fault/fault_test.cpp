@@ -4,10 +4,13 @@
 // prints its figures ("[ figure ] ..."). The RouDi test (kill -9 of RouDi, leftover shared memory
 // after a power loss) needs the machine's RouDi to itself: its own ctest entry, run alone after
 // the shared RouDi is gone.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -218,6 +221,48 @@ TEST(Fault, EverySensorFaultTypeOfTheSimulator) {
       std::printf("[ figure ] %-12s %s\n", c.label.c_str(), faults[0].substr(faults[0].find("cycle ")).c_str());
     }
   }
+}
+
+TEST(Fault, ASimulatorLogThatBlocksDoesNotStopItsSamples) {
+  // The simulator's --log is a FIFO that nobody reads for 6 s: its writes block as on a stalled
+  // disk (100 ms in CI once, and the daemon ran 49 cycles without a sample). The sample loop never
+  // writes the file itself, so the daemon must not miss a sample meanwhile.
+  Rig rig("blocklog", 83);
+  const std::string fifo = rig.dir() + "/blocked.csv";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const int reader_fd = open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // held open, unread: the writer's open succeeds, its writes fill the pipe
+  ASSERT_GE(reader_fd, 0);
+  rig.StartDaemon();
+  rig.StartSim({}, fifo);
+  ASSERT_TRUE(WaitUntil([&] { return rig.Safety() == "ok"; }, 30.0)) << rig.DaemonLog();
+  const std::string before = rig.Status();
+  std::this_thread::sleep_for(std::chrono::seconds(6));  // the old stdio log blocked after its 1 MiB buffer, ~2.6 s of rows
+  const std::string after = rig.Status();
+  const double samples = Number(after, "sensor_samples").value_or(0) - Number(before, "sensor_samples").value_or(0);
+  const double cycles = Number(after, "cycle").value_or(0) - Number(before, "cycle").value_or(0);
+  // Now read it all, so that the simulator's writer can finish and the simulator exit.
+  std::string log_text;
+  std::thread reader([&] {
+    (void)fcntl(reader_fd, F_SETFL, 0);
+    char chunk[65536];
+    for (ssize_t n; (n = read(reader_fd, chunk, sizeof chunk)) != 0;) {
+      if (n > 0) log_text.append(chunk, static_cast<size_t>(n));
+      else if (errno != EINTR) break;
+    }
+  });
+  const auto rc = rig.StopSim(15.0);
+  reader.join();
+  close(reader_fd);
+  const std::string summary = rig.sim().Stdout();
+  std::printf("[ figure ] 6 s with the simulator's log blocked: %.0f cycles, %.0f fresh samples, stale cycles %g -> %g; then %zu log lines read, "
+              "log_rows_dropped %g\n",
+              cycles, samples, Number(before, "stale_cycles").value_or(-1), Number(after, "stale_cycles").value_or(-1),
+              static_cast<size_t>(std::count(log_text.begin(), log_text.end(), '\n')), Number(summary, "log_rows_dropped").value_or(-1));
+  EXPECT_EQ(Number(after, "stale_cycles"), Number(before, "stale_cycles")) << "the daemon went without samples while the log was blocked: " << after;
+  EXPECT_GT(samples, 0.9 * cycles) << after;
+  EXPECT_EQ(rc, 0) << rig.sim().Stderr();
+  ASSERT_TRUE(Number(summary, "log_rows_dropped").has_value()) << summary;
+  EXPECT_GT(std::count(log_text.begin(), log_text.end(), '\n'), 6000) << "every row queued while blocked was written once it could be";
 }
 
 TEST(Fault, AFrozenMonitorDoesNotSlowTheRig) {
