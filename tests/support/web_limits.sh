@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `rotorlab web` tried as a visitor with bad intent would (issue 24): 200 connections from 127.0.0.1
 # that each send half a request head and hold it, then a viewer from 127.0.0.2 who must get the
-# page at once; a 2 MB header line (431); and the half-sent heads dropped at the request timeout
+# page at once; a 2 MB header line (431, and the rest of it taken without a reset); and the half-sent heads dropped at the request timeout
 # (10 s), after which 127.0.0.1 is served again. No rig is needed. Usage: web_limits.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -20,9 +20,13 @@ def connect(src):
     s.bind((src, 0))
     s.connect(("127.0.0.1", port))
     return s
+send_errors = []
 def answer(s, request, timeout=5.0):
     s.settimeout(timeout)
-    s.sendall(request)
+    try:
+        s.sendall(request)
+    except (BrokenPipeError, ConnectionResetError) as e:  # the server closed first: its answer may still be there
+        send_errors.append(e)
     data = b""
     try:
         while True:
@@ -49,6 +53,7 @@ line = answer(connect("127.0.0.2"), b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nConne
 check(line == "HTTP/1.1 200 OK", f"a viewer from 127.0.0.2 beside 200 half-sent heads from 127.0.0.1: {line!r} in {time.monotonic() - t0:.2f} s")
 line = answer(connect("127.0.0.2"), b"GET / HTTP/1.1\r\nX-Big: " + b"a" * (2 << 20) + b"\r\n\r\n")
 check(line.startswith("HTTP/1.1 431"), f"a 2 MB header line: {line!r}")
+check(not send_errors, f"the rest of the 2 MB was taken (lingering close) without a reset: {send_errors!r}")
 refused = closed = 0
 for s in held:  # all but 16 were answered 503 at once; the 16 are closed at the request timeout
     s.settimeout(30)

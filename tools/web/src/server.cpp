@@ -288,8 +288,28 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     stream_.expires_after(Seconds(server_->options.request_timeout_s));
     http::async_write(stream_, *message, [self = shared_from_this(), message](beast::error_code ec, size_t) {
       if (self->server_->shutting_down) return;
-      if (ec || !message->keep_alive()) return self->Shut();
+      if (ec) return self->Shut();
+      if (!message->keep_alive()) return self->Linger();
       self->ReadHead();  // the next request on the same connection, within the same time
+    });
+  }
+
+  // The response is out: send FIN, then drop what the client still sends until it closes, for
+  // at most linger_s and linger_bytes (Options), and close then.
+  void Linger() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    stream_.expires_after(Seconds(server_->options.linger_s));
+    buffer_.clear();
+    DropInput();
+  }
+  void DropInput() {
+    stream_.async_read_some(buffer_.prepare(16 * 1024), [self = shared_from_this()](beast::error_code ec, size_t n) {
+      if (self->server_->shutting_down) return;
+      self->buffer_.clear();
+      self->lingered_bytes_ += n;
+      if (ec || self->lingered_bytes_ > self->server_->options.linger_bytes) return self->Shut();
+      self->DropInput();
     });
   }
 
@@ -305,6 +325,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   std::string peer_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::empty_body>> parser_;
+  size_t lingered_bytes_ = 0;
 };
 
 void WebServer::Impl::Accept() {

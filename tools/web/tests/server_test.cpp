@@ -11,7 +11,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <memory>
 #include <cstdlib>
@@ -169,6 +171,42 @@ TEST(WebServer, ServesFilesAndRefusesWhatItShould) {
   EXPECT_NE(answer.find("Content-Length: 17"), std::string::npos) << answer;
   EXPECT_EQ(answer.find("<h1>"), std::string::npos) << "HEAD has no body";
   EXPECT_TRUE(f.opened.empty()) << "no request above was a valid upgrade";
+}
+
+TEST(WebServer, AClientStillSendingAHugeHeadReadsItsRefusalWithoutAReset) {
+  // The server answers 431 after 16 KiB while the client has 2 MB to send. Closing then, with the
+  // rest unread, would make the kernel reset the connection: the client's next send fails and the
+  // 431 it has not read yet may be destroyed. The server lingers instead: it sends FIN and drops
+  // what still comes until the client closes.
+  Fixture f;
+  Client c(f.server.port());
+  c.Write("GET / HTTP/1.1\r\nX-Big: " + std::string(64 << 10, 'a'));
+  EXPECT_NE(c.ReadUntil(f.server, Has("431 Request Header Fields Too Large")).find("431"), std::string::npos);
+  const std::string rest(2 << 20, 'a');
+  size_t sent = 0;
+  int send_errno = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (sent < rest.size() && send_errno == 0 && std::chrono::steady_clock::now() < until) {
+    const ssize_t n = send(c.fd(), rest.data() + sent, rest.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n > 0) sent += static_cast<size_t>(n);
+    else if (errno != EAGAIN && errno != EWOULDBLOCK) send_errno = errno;
+    f.server.Poll(1);
+  }
+  EXPECT_EQ(send_errno, 0) << "the rest of the head was refused: " << std::strerror(send_errno);
+  EXPECT_EQ(sent, rest.size());
+  ASSERT_EQ(shutdown(c.fd(), SHUT_WR), 0);
+  // The server closes in turn: end of file, not a reset.
+  ssize_t n = 1;
+  int read_errno = 0;
+  const auto until_closed = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (n != 0 && read_errno == 0 && std::chrono::steady_clock::now() < until_closed) {
+    f.server.Poll(5);
+    char buf[4096];
+    n = recv(c.fd(), buf, sizeof buf, MSG_DONTWAIT);
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) read_errno = errno;
+  }
+  EXPECT_EQ(read_errno, 0) << std::strerror(read_errno);
+  EXPECT_EQ(n, 0) << "the server closed after the client";
 }
 
 TEST(WebServer, MessagesBothWaysOverAWebSocket) {

@@ -37,6 +37,12 @@ class WebServer {
     size_t max_head_bytes = 16 * 1024;
     double request_timeout_s = 10.0;  ///< a request head's time to arrive
     double idle_timeout_s = 30.0;     ///< a WebSocket's longest silence (a ping at half of it)
+    /// After the last response of a connection, what the client still sends is read and dropped
+    /// for this long (or until it closes, or linger_bytes), so that closing with unread request
+    /// bytes does not reset the connection and destroy the response on its way (a 431 to a client
+    /// still sending its 2 MB header; nginx calls this a lingering close).
+    double linger_s = 2.0;
+    size_t linger_bytes = 8 << 20;
     std::vector<std::string> subprotocols;  ///< WebSocket subprotocols accepted when offered
   };
   /// Who opened a session, and how.
