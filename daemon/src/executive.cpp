@@ -26,84 +26,41 @@ std::string Join(const std::vector<std::string>& labels) {
 
 }  // namespace
 
-SafetyLimits SafetyLimitsOf(const config::Deployment& d, uint32_t n_y) {
-  SafetyLimits limits;
-  limits.n_y = n_y;
-  for (uint32_t i = 0; i < n_y; ++i) {
-    if (i < d.rig.output_min.size()) limits.y_min[i] = d.rig.output_min[i];
-    if (i < d.rig.output_max.size()) limits.y_max[i] = d.rig.output_max[i];
-    if (i < d.rig.output_rate_max.size()) limits.rate_max[i] = d.rig.output_rate_max[i];
-  }
-  limits.rate_window_ns = static_cast<int64_t>(d.rig.rate_window_ms * 1e6);
-  limits.stale_gap_ns = static_cast<int64_t>(d.executive.sensor_timeout_ms * 1e6);
-  limits.stale_fault_ns = static_cast<int64_t>(d.safety.stale_fault_ms * 1e6);
-  limits.budget_strikes = static_cast<uint32_t>(d.safety.budget_strikes);
-  return limits;
-}
-
-SwapLimits SwapLimitsOf(const config::Deployment& d) {
-  SwapLimits limits;
-  limits.budget_ns = static_cast<int64_t>(d.executive.controller_budget_us * 1e3);
-  limits.window_cycles = static_cast<uint64_t>(std::llround(d.executive.rollback_window_ms * 1e-3 * d.executive.rate_hz));
-  limits.hang_ms = d.safety.hang_ms;
-  return limits;
-}
-
-LoopSettings LoopSettingsOf(const config::Deployment& d) {
-  LoopSettings settings;
-  settings.timing = d.executive.timing;
-  settings.rate_hz = d.executive.rate_hz;
-  settings.sensor_timeout_ns = static_cast<int64_t>(d.executive.sensor_timeout_ms * 1e6);
-  settings.lossless_telemetry = d.telemetry.lossless;
-  return settings;
-}
-
-Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : config_(std::move(deployment)), options_(std::move(options)) {
-  plant_ = plants::MakeDeploymentPlant(config_);
-  plants::ResolveEnvelope(config_, *plant_);  // before anything reads rig.output_min/max
-  rig_ = host::RigShapeOf(config_, *plant_);
-  plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
-  std::copy(config_.rig.reference.begin(), config_.rig.reference.end(), reference_);  // empty: zeros
-  supervisor_ = SafetySupervisor(SafetyLimitsOf(config_, rig_.n_y));
-
-  // The controllers first: a plugin that does not load stops the daemon before it connects.
-  store_ = std::make_unique<ControllerStore>(config_, rig_, host::PluginSearchPath(config_, options_.plugin_dir));
-  const config::ControllerConfig* active = config_.FindController(config_.rig.controller);
-  host::ControllerInstance* initial = store_->Create(*active);
-  const uint32_t initial_slot = names_.Assign(active->name);
-  requests_ = std::make_unique<RequestPort>(mailbox_, events_, PrepareSchedule(config_, *store_, names_));
+Executive::Executive(config::Deployment deployment, ExecutiveOptions options)
+    : options_(std::move(options)), core_(std::move(deployment), options_.plugin_dir) {
   if (!config_.schedule.empty()) spdlog::info("schedule: {} timed actions", config_.schedule.size());
-  excitation_ = std::make_unique<ExcitationSchedule>(config_.excitation, plant_->input_names(), config_.executive.rate_hz);
   for (const auto& e : config_.excitation) {
     spdlog::info("excitation: {} on '{}' from {} s for {} s, amplitude {}{}", control::ExcitationKindName(e.signal.kind), e.channel, e.t_s,
                  e.signal.duration_s, e.signal.amplitude, e.open_loop ? ", open loop" : "");
   }
-  engine_ = std::make_unique<SwapEngine>(rig_, SwapLimitsOf(config_), supervisor_, *requests_, events_, names_, stats_, timing_, safe_u_, initial, initial_slot);
-  spdlog::info("controller '{}' loaded from {} ({} {})", active->name, initial->library_path(), initial->table().name, initial->table().version);
+  const config::ControllerConfig* active = config_.FindController(config_.rig.controller);
+  const host::ControllerInstance& initial = core_.initial_controller();
+  spdlog::info("controller '{}' loaded from {} ({} {})", active->name, initial.library_path(), initial.table().name, initial.table().version);
 
   ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
   sensor_ = std::make_unique<IoxSensorSource>(config_.rig.name, config_.executive.timing != config::Timing::kTimer);
   commands_ = std::make_unique<IoxCommandSink>(config_.rig.name);
-  loop_ = std::make_unique<ControlLoop>(rig_, LoopSettingsOf(config_), *sensor_, *commands_, supervisor_, *engine_, *requests_, *excitation_, events_,
-                                        LoopOutputs{ring_, stats_, timing_}, safe_u_, reference_);
+  loop_ = core_.MakeLoop(LoopSettingsOf(config_), *sensor_, *commands_);
 
   const int domain = options_.dds_domain >= 0 ? options_.dds_domain : config_.dds.domain;
   dds_ = std::make_unique<ipc::DdsParticipant>(domain, config_.dds.loopback, config_.dds.identity);
   event_writer_ = std::make_unique<ipc::DdsWriter>(*dds_, &rotorlab_msg_Event_desc, ipc::kEventTopic, ipc::TopicQos::kEvent);
   event_log_ = std::make_unique<EventLog>(config_.rig.name, event_writer_.get());
-  service_ = std::make_unique<CommandService>(config_, *store_, names_, mailbox_, events_, *event_log_, stats_, stop_, latest_);
-  listener_ = std::make_unique<CommandListener>(config_, *dds_, *service_, *event_log_, stats_);
+  service_ = std::make_unique<CommandService>(config_, core_.store(), core_.names(), core_.mailbox(), core_.events(), *event_log_, core_.stats(), stop_,
+                                              latest_);
+  listener_ = std::make_unique<CommandListener>(config_, *dds_, *service_, *event_log_, core_.stats());
   std::vector<std::string> controller_names;
   for (const auto& c : config_.controllers) controller_names.push_back(c.name);
-  SignalLabels labels{Join(plants::OutputLabels(*plant_)), Join(plants::InputLabels(*plant_)), Join(controller_names),
-                      config::EnvelopeText(config_.rig, plants::OutputLabels(*plant_))};
-  telemetry_ = std::make_unique<TelemetryPublisher>(config_, std::move(labels), *dds_, ring_, stats_, timing_, names_, *event_log_, [this] {
+  const plants::Plant& plant = core_.plant();
+  SignalLabels labels{Join(plants::OutputLabels(plant)), Join(plants::InputLabels(plant)), Join(controller_names),
+                      config::EnvelopeText(config_.rig, plants::OutputLabels(plant))};
+  telemetry_ = std::make_unique<TelemetryPublisher>(config_, std::move(labels), *dds_, core_.ring(), core_.stats(), core_.timing(), core_.names(), *event_log_, [this] {
     StatusSnapshot s;
     s.param_version = service_->param_version();
     s.last_rollback_reason = service_->last_rollback_reason();
     s.faults = service_->fault_view();
     s.events = event_log_->count();
-    s.events_dropped = events_.dropped();
+    s.events_dropped = core_.events().dropped();
     return s;
   }, latest_);
 
@@ -113,14 +70,14 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options) : 
   if (!config_.commands.local_socket.empty()) transport += ", commands on " + config_.commands.local_socket;
   event_log_->Report(Severity::kInfo, "start", 0,
                      fmt::format("rig '{}': {} Hz, DDS domain {}{}, controller '{}' ({} {}), config {}", config_.rig.name, config_.executive.rate_hz, domain,
-                                 transport, active->name, initial->table().name, initial->table().version, config_.hash));
+                                 transport, active->name, initial.table().name, initial.table().version, config_.hash));
 }
 
 Executive::~Executive() = default;
 
 std::string Executive::ServiceStatus() const {
-  const auto safety = static_cast<Safety>(stats_.safety.load());
-  std::string line = "rig '" + config_.rig.name + "': controller '" + active_controller() + "', cycle " + std::to_string(stats_.cycle.load()) + ", ";
+  const auto safety = static_cast<Safety>(core_.stats().safety.load());
+  std::string line = "rig '" + config_.rig.name + "': controller '" + active_controller() + "', cycle " + std::to_string(core_.stats().cycle.load()) + ", ";
   line += safety == Safety::kOk ? "running" : std::string(SafetyName(safety)) + " (safe output)";
   return line;
 }
@@ -142,7 +99,7 @@ void Executive::RtThreadMain() {
   } catch (const std::exception&) {
     // Without it a controller's stack overflow cannot be caught; every other crash still is.
   }
-  stats_.running.store(true);  // before the telemetry thread can start and see it
+  core_.stats().running.store(true);  // before the telemetry thread can start and see it
   rt_setup_state_.store(1);
   loop_->Run(start_ns_, stop_);
 }
@@ -176,14 +133,14 @@ int Executive::Run() {
 
   ServiceSupervisor supervisor(config_.rig.name, config_.safety.hang_ms, options_.duration_s);
   SupervisorHooks hooks{[this] { return ServiceStatus(); }, [this] { return service_->stop_requested(); }, [this] { service_->ReloadParameters(); }};
-  const StopCause cause = supervisor.Run(rt_thread.native_handle(), engine_->calls(), stats_, *event_log_, hooks);
+  const StopCause cause = supervisor.Run(rt_thread.native_handle(), core_.engine().calls(), core_.stats(), *event_log_, hooks);
   switch (cause) {
     case StopCause::kSignal:
-      event_log_->Report(Severity::kInfo, "stop", stats_.cycle.load(), fmt::format("signal {} received: driving the rig to its safe output", TerminationSignal().load()));
+      event_log_->Report(Severity::kInfo, "stop", core_.stats().cycle.load(), fmt::format("signal {} received: driving the rig to its safe output", TerminationSignal().load()));
       break;
-    case StopCause::kStopCommand: event_log_->Report(Severity::kInfo, "stop", stats_.cycle.load(), "stop command: driving the rig to its safe output"); break;
+    case StopCause::kStopCommand: event_log_->Report(Severity::kInfo, "stop", core_.stats().cycle.load(), "stop command: driving the rig to its safe output"); break;
     case StopCause::kDuration:
-      event_log_->Report(Severity::kInfo, "stop", stats_.cycle.load(), fmt::format("duration {} s reached: driving the rig to its safe output", options_.duration_s));
+      event_log_->Report(Severity::kInfo, "stop", core_.stats().cycle.load(), fmt::format("duration {} s reached: driving the rig to its safe output", options_.duration_s));
       break;
   }
   stop_.store(true);
@@ -191,8 +148,8 @@ int Executive::Run() {
   telemetry_thread.join();
   command_thread.join();
   service_->DrainEvents();
-  engine_->active()->Deactivate();
-  event_log_->Report(Severity::kInfo, "stopped", stats_.cycle.load(), fmt::format("stopped after {} cycles ({} overruns)", stats_.cycle.load(), stats_.overruns.load()));
+  core_.engine().active()->Deactivate();
+  event_log_->Report(Severity::kInfo, "stopped", core_.stats().cycle.load(), fmt::format("stopped after {} cycles ({} overruns)", core_.stats().cycle.load(), core_.stats().overruns.load()));
   return 0;
 }
 

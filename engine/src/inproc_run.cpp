@@ -11,17 +11,8 @@
 #include <span>
 #include <stdexcept>
 
-#include "rotorlab/daemon/control_loop.hpp"
-#include "rotorlab/daemon/controller_names.hpp"
-#include "rotorlab/daemon/controller_store.hpp"
-#include "rotorlab/daemon/excitation_schedule.hpp"
-#include "rotorlab/daemon/executive.hpp"
-#include "rotorlab/daemon/request_port.hpp"
+#include "rotorlab/daemon/loop_core.hpp"
 #include "rotorlab/daemon/rt_messages.hpp"
-#include "rotorlab/daemon/safety_supervisor.hpp"
-#include "rotorlab/daemon/swap_engine.hpp"
-#include "rotorlab/host/plugin_host.hpp"
-#include "rotorlab/plants/deployment_plant.hpp"
 #include "rotorlab/rt/crash_guard.hpp"
 #include "sim_log.hpp"
 #include "simulator.hpp"
@@ -153,41 +144,27 @@ class SteppedSimulator final : public daemon::SensorSource, public daemon::Comma
   bool unanswered_ = false;
 };
 
-// rotorlabd's side, as the Executive wires it (daemon/src/executive.cpp), without its threads:
-// what both the simulated run and the replay drive with their own sensor source and command sink.
+// rotorlabd's side without its threads: the daemon's LoopCore, driven by the simulated run or the
+// replay with their own sensor source and command sink, with what the daemon's other threads do
+// done between cycles.
 class LoopWiring {
  public:
-  LoopWiring(const config::Deployment& deployment, const std::string& plugin_dir)
-      : d_(deployment),
-        plant_(plants::MakeDeploymentPlant(d_)),
-        rig_((plants::ResolveEnvelope(d_, *plant_), host::RigShapeOf(d_, *plant_))),
-        supervisor_(daemon::SafetyLimitsOf(d_, rig_.n_y)),
-        ring_(std::make_unique<daemon::TelemetryRing>()),
-        store_(d_, rig_, host::PluginSearchPath(d_, plugin_dir)) {
-    plant_->SafeInput(std::span<double>(safe_u_, rig_.n_u));
-    std::copy(d_.rig.reference.begin(), d_.rig.reference.end(), reference_);
-    host::ControllerInstance* initial = store_.Create(*d_.FindController(d_.rig.controller));
-    const uint32_t initial_slot = names_.Assign(d_.rig.controller);
-    requests_ = std::make_unique<daemon::RequestPort>(mailbox_, events_, daemon::PrepareSchedule(d_, store_, names_));
-    excitation_ = std::make_unique<daemon::ExcitationSchedule>(d_.excitation, plant_->input_names(), d_.executive.rate_hz);
-    engine_ = std::make_unique<daemon::SwapEngine>(rig_, daemon::SwapLimitsOf(d_), supervisor_, *requests_, events_, names_, stats_, timing_, safe_u_,
-                                                   initial, initial_slot);
-  }
+  LoopWiring(const config::Deployment& deployment, const std::string& plugin_dir) : core_(deployment, plugin_dir) {}
 
-  [[nodiscard]] const host::RigShape& rig() const noexcept { return rig_; }
+  [[nodiscard]] const host::RigShape& rig() const noexcept { return core_.rig(); }
 
   // Between two cycles, what rotorlabd's other threads do: the records out (as State), the RT
   // events handled (retired controllers destroyed, faults and rollbacks said).
   void BetweenCycles(const RecordSink& sink, InprocOutcome& outcome) {
     daemon::TelemetryRecord rec;
-    while (ring_->try_pop(rec)) {
-      sink(rec, names_.Name(rec.controller_slot));
+    while (core_.ring().try_pop(rec)) {
+      sink(rec, core_.names().Name(rec.controller_slot));
       ++outcome.cycles;
     }
     daemon::RtEvent e;
-    while (events_.TryPop(e)) {
+    while (core_.events().TryPop(e)) {
       switch (e.kind) {
-        case daemon::RtEvent::Kind::kRetire: store_.Destroy(e.instance); break;
+        case daemon::RtEvent::Kind::kRetire: core_.store().Destroy(e.instance); break;
         case daemon::RtEvent::Kind::kReleaseBlock: e.instance->ReleaseParams(e.block); break;
         case daemon::RtEvent::Kind::kFault: outcome.log.push_back(fmt::format("cycle {}: fault {}", e.cycle, daemon::FaultName(e.fault.fault))); break;
         case daemon::RtEvent::Kind::kRolledBack:
@@ -204,36 +181,20 @@ class LoopWiring {
   // The daemon's loop on these ends until `stop` (which the sensor source sets); returns the
   // loop's wall time [s].
   double Run(daemon::SensorSource& sensor, daemon::CommandSink& commands, std::atomic<bool>& stop) {
-    daemon::LoopSettings settings = daemon::LoopSettingsOf(d_);
+    daemon::LoopSettings settings = daemon::LoopSettingsOf(core_.deployment());
     settings.lossless_telemetry = false;  // drained before every cycle: the ring never fills
-    daemon::ControlLoop loop(rig_, settings, sensor, commands, supervisor_, *engine_, *requests_, *excitation_, events_,
-                             daemon::LoopOutputs{*ring_, stats_, timing_}, safe_u_, reference_);
+    const auto loop = core_.MakeLoop(settings, sensor, commands);
     try {
       rt::PrepareGuardedThread();  // as the daemon's RT thread: a controller's crash is caught, not fatal
     } catch (const std::exception&) {
     }
     const auto t_run = std::chrono::steady_clock::now();
-    loop.Run(0, stop);
+    loop->Run(0, stop);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count();
   }
 
  private:
-  config::Deployment d_;
-  std::unique_ptr<plants::Plant> plant_;
-  host::RigShape rig_;
-  double safe_u_[ipc::kMaxChannels] = {};
-  double reference_[ipc::kMaxChannels] = {};
-  daemon::SafetySupervisor supervisor_;
-  daemon::LoopStats stats_;
-  daemon::LoopTiming timing_;
-  std::unique_ptr<daemon::TelemetryRing> ring_;
-  daemon::RtMailbox mailbox_;
-  daemon::RtEventQueue events_;
-  daemon::ControllerNames names_;
-  daemon::ControllerStore store_;
-  std::unique_ptr<daemon::RequestPort> requests_;
-  std::unique_ptr<daemon::ExcitationSchedule> excitation_;
-  std::unique_ptr<daemon::SwapEngine> engine_;
+  daemon::LoopCore core_;
 };
 
 // A recording's rows as the loop's samples, one per cycle, stamped with their time from the

@@ -1,6 +1,6 @@
 #pragma once
-// rotorlabd's executive (docs/architecture.md): it only wires the units below and runs their
-// threads.
+// rotorlabd's executive (docs/architecture.md): the loop's core (LoopCore: the units the RT
+// loop runs on) with iceoryx ends, DDS and the daemon's threads around it.
 //   RT thread         ControlLoop over the sensor source and command sink, with the SwapEngine
 //                     and the SafetySupervisor
 //   command thread    CommandListener → CommandService (verbs, parameter history, audit) and
@@ -21,6 +21,7 @@
 #include "rotorlab/daemon/controller_names.hpp"
 #include "rotorlab/daemon/controller_store.hpp"
 #include "rotorlab/daemon/event_log.hpp"
+#include "rotorlab/daemon/loop_core.hpp"
 #include "rotorlab/daemon/loop_ports.hpp"
 #include "rotorlab/daemon/latest_state.hpp"
 #include "rotorlab/daemon/request_port.hpp"
@@ -34,12 +35,6 @@
 #include "rotorlab/rt/rt_setup.hpp"
 
 namespace rotorlab::daemon {
-
-/// The units' settings from the deployment, as the Executive (and the in-process engine,
-/// engine/inproc_run.hpp) builds them. Not realtime-safe.
-SafetyLimits SafetyLimitsOf(const config::Deployment& d, uint32_t n_y);
-SwapLimits SwapLimitsOf(const config::Deployment& d);
-LoopSettings LoopSettingsOf(const config::Deployment& d);
 
 struct ExecutiveOptions {
   std::string plugin_dir;   ///< overrides the config; empty = config or default
@@ -60,10 +55,10 @@ class Executive {
   protocol::CommandOutcome Submit(const protocol::CommandRequest& request) { return service_->Submit(request); }
 
   /// Counters and histograms; read by tests running the executive in-process.
-  [[nodiscard]] const LoopStats& stats() const noexcept { return stats_; }
-  [[nodiscard]] const LoopTiming& timing() const noexcept { return timing_; }
+  [[nodiscard]] const LoopStats& stats() const noexcept { return core_.stats(); }
+  [[nodiscard]] const LoopTiming& timing() const noexcept { return core_.timing(); }
   /// Name of the active controller (any thread).
-  [[nodiscard]] std::string active_controller() const { return names_.active(); }
+  [[nodiscard]] std::string active_controller() const { return core_.names().active(); }
   /// The STATUS= line for systemd: rig, active controller, cycle, safety state.
   [[nodiscard]] std::string ServiceStatus() const;
 
@@ -73,28 +68,12 @@ class Executive {
  private:
   void RtThreadMain();
 
-  config::Deployment config_;
   ExecutiveOptions options_;
-  std::unique_ptr<plants::Plant> plant_;
-  host::RigShape rig_;
-  double safe_u_[ipc::kMaxChannels] = {};
-  double reference_[ipc::kMaxChannels] = {};
-
-  // The state the threads share; every unit below holds references into it.
-  LoopStats stats_;
-  LoopTiming timing_;
-  TelemetryRing ring_;
-  RtMailbox mailbox_;
-  RtEventQueue events_;
-  ControllerNames names_;
+  LoopCore core_;  // the controllers first: a plugin that does not load stops the daemon before it connects
+  const config::Deployment& config_ = core_.deployment();
   LatestState latest_;
-  SafetySupervisor supervisor_{SafetyLimits{}};
   std::atomic<bool> stop_{false};
 
-  std::unique_ptr<ControllerStore> store_;
-  std::unique_ptr<RequestPort> requests_;
-  std::unique_ptr<ExcitationSchedule> excitation_;
-  std::unique_ptr<SwapEngine> engine_;
   std::unique_ptr<IoxSensorSource> sensor_;
   std::unique_ptr<IoxCommandSink> commands_;
   std::unique_ptr<ControlLoop> loop_;
