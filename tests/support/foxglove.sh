@@ -79,8 +79,9 @@ check(len(states) >= 0.75 * 20 * 4, f"{len(states)} State messages in 4 s at --r
 check(all(ts == round(p["t"] * 1e9) for ts, _, p in states), "every State stamped with the rig's time (t since the executive started)")
 dt = [b[2]["t"] - a[2]["t"] for a, b in zip(states, states[1:])]
 median = statistics.median(dt) if dt else 0
-# The rig's t are sums of 1 ms periods: a difference of two of them is 0.05 give or take an ulp.
-check(0.05 - 1e-9 <= median <= 0.05 + 0.021, f"the rate: median {median * 1000:.1f} ms of rig time between messages (1/20 s, State every 10 ms)")
+# A State's t is its cycle's wake-up time, so 5 cycles apart is 50 ms give or take the wake-up
+# jitter (tens of us): the median may fall just below 50 ms.
+check(0.049 <= median <= 0.05 + 0.021, f"the rate: median {median * 1000:.3f} ms of rig time between messages (1/20 s, State every 10 ms)")
 matched = [(payload, monitor[p["cycle"]]) for _, payload, p in states if p["cycle"] in monitor]
 same = sum(a == b for a, b in matched)
 check(len(matched) >= 0.9 * len(states) and same == len(matched),
