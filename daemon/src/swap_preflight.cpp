@@ -15,11 +15,9 @@
 namespace rotorlab::daemon {
 namespace {
 
-std::string Number(double v) { return ExactText(v); }
-
 std::string Values(const double* v, size_t n) {
   std::string out;
-  for (size_t i = 0; i < n; ++i) out += (i > 0 ? "," : "") + Number(v[i]);
+  for (size_t i = 0; i < n; ++i) out += (i > 0 ? "," : "") + ExactText(v[i]);
   return out;
 }
 
@@ -52,7 +50,7 @@ std::string ParamsArgument(const std::vector<Setting>& params) {
   std::string out;
   for (const Setting& s : params) {
     out += (out.empty() ? "" : ",") + s.key + "=";
-    if (const auto* d = std::get_if<double>(&s.value)) out += Number(*d);
+    if (const auto* d = std::get_if<double>(&s.value)) out += ExactText(*d);
     else if (const auto* b = std::get_if<bool>(&s.value)) out += *b ? "true" : "false";
     else if (const auto* t = std::get_if<std::string>(&s.value)) out += *t;
     else if (const auto* v = std::get_if<std::vector<double>>(&s.value)) out += "[" + Values(v->data(), v->size()) + "]";
@@ -80,7 +78,7 @@ void Judge(const PreflightRequest& q, PreflightVerdict& verdict) {
     verdict.reason = "configure: no scratch directory for the preflight under " + std::filesystem::temp_directory_path().string();
     return;
   }
-  std::vector<std::string> args{q.library, "--config", q.deployment_path, "--controller", q.controller, "--seconds", Number(q.seconds), "--json"};
+  std::vector<std::string> args{q.library, "--config", q.deployment_path, "--controller", q.controller, "--seconds", ExactText(q.seconds), "--json"};
   if (!q.params.empty()) args.insert(args.end(), {"--params", ParamsArgument(q.params)});
   if (q.from) {
     // Where the rig is: its last measured outputs, held at its current reference.

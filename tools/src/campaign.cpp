@@ -178,16 +178,15 @@ void WriteRunsCsv(const std::string& path, const config::CampaignSpec& spec, con
     for (const auto& m : kMetrics) out << "," << a << "." << m;
   }
   out << "\n";
-  auto number = [](double v) { return ExactText(v); };
   for (const auto& r : results) {
     out << r.index << "," << r.draw.seed;
-    for (double f : r.draw.factors) out << "," << number(f);
+    for (double f : r.draw.factors) out << "," << ExactText(f);
     out << "," << (r.failure.empty() ? 0 : 1) << "," << CsvField(r.failure);
     for (const auto& a : axes) {
       for (const auto& m : kMetrics) {
         const auto axis = r.axes.find(a);
         const bool has = axis != r.axes.end() && axis->second.count(m) > 0;
-        out << "," << (has ? number(axis->second.at(m)) : std::string("nan"));
+        out << "," << (has ? ExactText(axis->second.at(m)) : std::string("nan"));
       }
     }
     out << "\n";

@@ -135,15 +135,14 @@ void WriteData(const std::string& path, const Record& rec, const plants::Plant& 
   out << ",controller";
   for (auto n : plant.output_names()) out << ",y_true_" << n;
   out << "\n";
-  auto num = [](double v) { return ExactText(v); };
   for (size_t k = 0; k < rec.samples.size(); ++k) {
     const StateSample& s = rec.samples[k];
-    out << num(s.t) << ',' << s.cycle;
-    for (double v : s.y) out << ',' << num(v);
-    for (double v : s.r) out << ',' << num(v);
-    for (double v : s.u) out << ',' << num(v);
+    out << ExactText(s.t) << ',' << s.cycle;
+    for (double v : s.y) out << ',' << ExactText(v);
+    for (double v : s.r) out << ',' << ExactText(v);
+    for (double v : s.u) out << ',' << ExactText(v);
     out << ',' << s.controller;
-    for (double v : rec.true_y[k]) out << ',' << num(v);
+    for (double v : rec.true_y[k]) out << ',' << ExactText(v);
     out << '\n';
   }
 }

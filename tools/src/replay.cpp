@@ -68,13 +68,12 @@ int RunReplayCommand(const ReplayOptions& options) {
     for (auto n : plant->input_names()) out << ",u_" << n;
     for (auto n : plant->input_names()) out << ",u_replay_" << n;
     out << ",replay_safe_output\n";
-    auto number = [](double v) { return ExactText(v); };
     for (size_t k = 0; k < rows; ++k) {
-      out << number(rec.t_s[k]);
-      for (const auto& y : rec.y) out << "," << number(y[k]);
-      for (const auto& r : rec.r) out << "," << number(r[k]);
-      for (const auto& u : rec.u) out << "," << number(u[k]);
-      for (const auto& u : replayed) out << "," << number(u[k]);
+      out << ExactText(rec.t_s[k]);
+      for (const auto& y : rec.y) out << "," << ExactText(y[k]);
+      for (const auto& r : rec.r) out << "," << ExactText(r[k]);
+      for (const auto& u : rec.u) out << "," << ExactText(u[k]);
+      for (const auto& u : replayed) out << "," << ExactText(u[k]);
       out << "," << static_cast<int>(safe[k]) << "\n";
     }
   }
