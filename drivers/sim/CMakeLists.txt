@@ -1,6 +1,6 @@
 add_library(rotorlab_sim_core STATIC simulator.cpp sim_log_queue.cpp)
 target_include_directories(rotorlab_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rotorlab_sim_core PUBLIC rotorlab::plants rotorlab::config rotorlab::control rotorlab::rt rotorlab_driver_common)
+target_link_libraries(rotorlab_sim_core PUBLIC rotorlab::plants rotorlab::config rotorlab::control rotorlab::rt rotorlab::common rotorlab_driver_common)
 rotorlab_target_defaults(rotorlab_sim_core)
 
 add_executable(rotorlab-sim main.cpp)

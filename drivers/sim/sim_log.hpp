@@ -1,15 +1,16 @@
 #pragma once
 // rotorlab-sim --log FILE: one CSV row per sample period with the simulated time, the sample's
 // sequence number, whether it was lost, the published outputs, the applied inputs, the
-// disturbances and the plant state, numbers with 17 significant digits (a double round-trips, so
-// two lockstep runs compare byte for byte). Columns: docs/simulator.md. Not realtime-safe (stdio,
-// buffered); the simulator is a driver process, not the RT executive.
+// disturbances and the plant state, numbers as ExactText (17 significant digits: a double
+// round-trips, so two lockstep runs compare byte for byte). Columns: docs/simulator.md. Not
+// realtime-safe (stdio): rotorlab-sim writes it from a thread of its own (sim_log_queue.hpp).
 
 #include <cstdio>
 #include <span>
 #include <stdexcept>
 #include <string>
 
+#include "rotorlab/common/number_text.hpp"
 #include "simulator.hpp"
 
 namespace rotorlab::sim {
@@ -43,16 +44,22 @@ class SimLog {
   void Row(double t_s, uint64_t seq, bool lost, std::span<const double> y, std::span<const double> u, std::span<const double> d,
            std::span<const double> x) {
     if (file_ == nullptr) return;
-    std::fprintf(file_, "%.17g,%llu,%d", t_s, static_cast<unsigned long long>(seq), lost ? 1 : 0);
-    for (double v : y) std::fprintf(file_, ",%.17g", v);
-    for (double v : u) std::fprintf(file_, ",%.17g", v);
-    for (double v : d) std::fprintf(file_, ",%.17g", v);
-    for (double v : x) std::fprintf(file_, ",%.17g", v);
-    std::fputc('\n', file_);
+    line_.clear();
+    AppendExactText(line_, t_s);
+    line_ += ',' + std::to_string(seq) + (lost ? ",1" : ",0");
+    for (const auto values : {y, u, d, x}) {
+      for (double v : values) {
+        line_ += ',';
+        AppendExactText(line_, v);
+      }
+    }
+    line_ += '\n';
+    std::fwrite(line_.data(), 1, line_.size(), file_);
   }
 
  private:
   std::FILE* file_ = nullptr;
+  std::string line_;  // one row's text, its capacity kept from row to row
 };
 
 }  // namespace rotorlab::sim

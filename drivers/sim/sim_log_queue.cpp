@@ -19,8 +19,8 @@ uint8_t CopyInto(std::span<const double> from, double* to, size_t capacity) {
 }  // namespace
 
 QueuedSimLog::QueuedSimLog(const std::string& path, const plants::Plant& plant, WhenFull when_full)
-    : log_(path, plant), enabled_(!path.empty()), when_full_(when_full) {
-  if (!enabled_) return;
+    : log_(path, plant), when_full_(when_full) {
+  if (path.empty()) return;
   ring_ = std::make_unique<rt::SpscRing<Record, kCapacity>>();
   writer_ = std::thread([this] {
     // Whatever the creating thread's policy, the writer is an ordinary thread.
@@ -35,7 +35,7 @@ QueuedSimLog::QueuedSimLog(const std::string& path, const plants::Plant& plant, 
 }
 
 QueuedSimLog::~QueuedSimLog() {
-  if (!enabled_) return;
+  if (!ring_) return;
   stop_.store(true, std::memory_order_release);
   writer_.join();
 }
@@ -48,7 +48,7 @@ void QueuedSimLog::Drain() {
 }
 
 void QueuedSimLog::Row(const Simulator& sim, uint64_t seq, bool lost, std::span<const double> y) noexcept {
-  if (!enabled_) return;
+  if (!ring_) return;
   Record r;
   r.t_s = sim.time_s();
   r.seq = seq;
@@ -63,6 +63,6 @@ void QueuedSimLog::Row(const Simulator& sim, uint64_t seq, bool lost, std::span<
   (void)ring_->try_push(r);
 }
 
-uint64_t QueuedSimLog::dropped() const noexcept { return enabled_ ? ring_->dropped() : 0; }
+uint64_t QueuedSimLog::dropped() const noexcept { return ring_ ? ring_->dropped() : 0; }
 
 }  // namespace rotorlab::sim

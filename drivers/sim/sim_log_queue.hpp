@@ -56,9 +56,8 @@ class QueuedSimLog {
   void Drain();
 
   SimLog log_;
-  bool enabled_;
   WhenFull when_full_;
-  std::unique_ptr<rt::SpscRing<Record, kCapacity>> ring_;  // on the heap: 4.7 MB
+  std::unique_ptr<rt::SpscRing<Record, kCapacity>> ring_;  // on the heap (4.7 MB); none without a path
   std::atomic<bool> stop_{false};
   std::thread writer_;
 };
