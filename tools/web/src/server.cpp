@@ -5,6 +5,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <array>
 #include <chrono>
 #include <deque>
 #include <fstream>
@@ -300,13 +301,11 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     beast::error_code ignored;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
     stream_.expires_after(Seconds(server_->options.linger_s));
-    buffer_.clear();
     DropInput();
   }
   void DropInput() {
-    stream_.async_read_some(buffer_.prepare(16 * 1024), [self = shared_from_this()](beast::error_code ec, size_t n) {
+    stream_.async_read_some(asio::buffer(drain_), [self = shared_from_this()](beast::error_code ec, size_t n) {
       if (self->server_->shutting_down) return;
-      self->buffer_.clear();
       self->lingered_bytes_ += n;
       if (ec || self->lingered_bytes_ > self->server_->options.linger_bytes) return self->Shut();
       self->DropInput();
@@ -325,6 +324,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   std::string peer_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::empty_body>> parser_;
+  std::array<char, 4096> drain_;  // what a lingering close reads and drops (buffer_'s limit is the head's)
   size_t lingered_bytes_ = 0;
 };
 
