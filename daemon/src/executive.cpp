@@ -33,9 +33,8 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options)
     spdlog::info("excitation: {} on '{}' from {} s for {} s, amplitude {}{}", control::ExcitationKindName(e.signal.kind), e.channel, e.t_s,
                  e.signal.duration_s, e.signal.amplitude, e.open_loop ? ", open loop" : "");
   }
-  const config::ControllerConfig* active = config_.FindController(config_.rig.controller);
   const host::ControllerInstance& initial = core_.initial_controller();
-  spdlog::info("controller '{}' loaded from {} ({} {})", active->name, initial.library_path(), initial.table().name, initial.table().version);
+  spdlog::info("controller '{}' loaded from {} ({} {})", initial.name(), initial.library_path(), initial.table().name, initial.table().version);
 
   ipc::InitIceoryxRuntime("rotorlabd", config_.rig.name);
   sensor_ = std::make_unique<IoxSensorSource>(config_.rig.name, config_.executive.timing != config::Timing::kTimer);
@@ -70,7 +69,7 @@ Executive::Executive(config::Deployment deployment, ExecutiveOptions options)
   if (!config_.commands.local_socket.empty()) transport += ", commands on " + config_.commands.local_socket;
   event_log_->Report(Severity::kInfo, "start", 0,
                      fmt::format("rig '{}': {} Hz, DDS domain {}{}, controller '{}' ({} {}), config {}", config_.rig.name, config_.executive.rate_hz, domain,
-                                 transport, active->name, initial.table().name, initial.table().version, config_.hash));
+                                 transport, initial.name(), initial.table().name, initial.table().version, config_.hash));
 }
 
 Executive::~Executive() = default;
