@@ -262,7 +262,9 @@ TEST(Fault, ASimulatorLogThatBlocksDoesNotStopItsSamples) {
   EXPECT_GT(samples, 0.9 * cycles) << after;
   EXPECT_EQ(rc, 0) << rig.sim().Stderr();
   ASSERT_TRUE(Number(summary, "log_rows_dropped").has_value()) << summary;
-  EXPECT_GT(std::count(log_text.begin(), log_text.end(), '\n'), 6000) << "every row queued while blocked was written once it could be";
+  // A row per sample period, lost or not (docs/simulator.md), but for those dropped; and the header.
+  const double rows = Number(summary, "samples").value_or(-1) + Number(summary, "lost_samples").value_or(-1) - Number(summary, "log_rows_dropped").value_or(-1);
+  EXPECT_EQ(static_cast<double>(std::count(log_text.begin(), log_text.end(), '\n')), rows + 1) << "every row queued while blocked was written once it could be: " << summary;
 }
 
 TEST(Fault, AFrozenMonitorDoesNotSlowTheRig) {
