@@ -235,6 +235,7 @@ TEST(Fault, ASimulatorLogThatBlocksDoesNotStopItsSamples) {
   rig.StartDaemon();
   rig.StartSim({}, fifo);
   ASSERT_TRUE(WaitUntil([&] { return rig.Safety() == "ok"; }, 30.0)) << rig.DaemonLog();
+  (void)rig.Cli({"timing", "reset"});  // the sample ages of these 6 s only
   const std::string before = rig.Status();
   std::this_thread::sleep_for(std::chrono::seconds(6));  // the old stdio log blocked after its 1 MiB buffer, ~2.6 s of rows
   const std::string after = rig.Status();
@@ -254,12 +255,18 @@ TEST(Fault, ASimulatorLogThatBlocksDoesNotStopItsSamples) {
   reader.join();
   close(reader_fd);
   const std::string summary = rig.sim().Stdout();
-  std::printf("[ figure ] 6 s with the simulator's log blocked: %.0f cycles, %.0f fresh samples, stale cycles %g -> %g; then %zu log lines read, "
-              "log_rows_dropped %g\n",
+  const std::string age = after.substr(after.find("\"sample_age_us\""));
+  std::printf("[ figure ] 6 s with the simulator's log blocked: %.0f cycles, %.0f fresh samples, stale cycles %g -> %g, sample age p99 %.0f us; "
+              "then %zu log lines read, log_rows_dropped %g\n",
               cycles, samples, Number(before, "stale_cycles").value_or(-1), Number(after, "stale_cycles").value_or(-1),
+              Number(age, "p99").value_or(-1),
               static_cast<size_t>(std::count(log_text.begin(), log_text.end(), '\n')), Number(summary, "log_rows_dropped").value_or(-1));
   EXPECT_EQ(Number(after, "stale_cycles"), Number(before, "stale_cycles")) << "the daemon went without samples while the log was blocked: " << after;
-  EXPECT_GT(samples, 0.9 * cycles) << after;
+  // Not the share of fresh samples: it depends on the phase between the simulator's and the
+  // daemon's clocks (87 % in one CI run, with no stale cycle; FaultLoad.CpuLoadWithStressNg says
+  // why). What a stalled simulator shows whatever the phase is old samples.
+  const double two_periods_us = 2e6 / rig.deployment().executive.rate_hz;
+  EXPECT_LT(Number(age, "p99").value_or(1e9), two_periods_us) << "99 % of cycles used a sample younger than two periods: " << after;
   EXPECT_EQ(rc, 0) << rig.sim().Stderr();
   ASSERT_TRUE(Number(summary, "log_rows_dropped").has_value()) << summary;
   // A row per sample period, lost or not (docs/simulator.md), but for those dropped; and the header.
